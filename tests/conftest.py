@@ -68,3 +68,12 @@ def small_surrogate_dir(tmp_path_factory):
     SurrogateSet(models, info={"test": True}).save(folder)
     write_eta_file(folder / "eta.json", sens)
     return folder
+
+
+@pytest.fixture(scope="session")
+def quick_study(tmp_path_factory):
+    """``hexaload reproduce --quick --seed 1`` run once per session (about 20 s), as a user runs it."""
+    out = tmp_path_factory.mktemp("quick") / "study"
+    proc = run_cli("reproduce", "--out", out, "--quick", "--seed", 1, "-q", cwd=out.parent)
+    assert proc.returncode == 0, proc.stderr
+    return out

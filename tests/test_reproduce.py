@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-
 import pytest
 
 from hexaload.experiment.reproduce import STAGES, ReproduceSettings, reproduce
@@ -13,13 +10,8 @@ from hexaload.model import Rig
 
 
 @pytest.mark.slow
-def test_reproduce_quick_writes_every_stage_and_resumes(tmp_path):
-    out = tmp_path / "study"
-    proc = subprocess.run(
-        [sys.executable, "-m", "hexaload.cli", "reproduce", "--out", str(out), "--quick", "-q"],
-        capture_output=True, text=True, timeout=900,
-    )
-    assert proc.returncode == 0, proc.stderr
+def test_reproduce_quick_writes_every_stage_and_resumes(quick_study):
+    out = quick_study
     status = json.loads((out / "stages.json").read_text())
     assert [n for n, _ in STAGES] == list(status["stages"])
     assert all(v["done"] for v in status["stages"].values())

@@ -10,7 +10,7 @@ import pytest
 
 from hexaload.io import read_numeric_csv, write_csv, write_run_info
 from hexaload.model import GENE_NAMES, Design, compute_indices
-from hexaload.model.design import PAPER_TABLE4
+from hexaload.paper import TABLE4 as PAPER_TABLE4
 from hexaload.optimisation.comparison import (
     compare_schemes,
     ideal_distance,

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from hexaload.model.design import PAPER_TABLE4, Design, Rig
+from hexaload.model.design import Design, Rig
+from hexaload.paper import TABLE4 as PAPER_TABLE4
 from hexaload.model.indices import IndexSettings, compute_indices
 from hexaload.parallel import map_tasks
 

@@ -14,14 +14,16 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
+from hexaload import paper
 from hexaload.io.config import build_model, format_validation_error, read_toml_table
+from hexaload.model.vocabulary import GENE_NAMES, GENE_UNITS
+from hexaload.validation import plain
 
 __all__ = [
     "BUILTIN_DESIGNS",
     "GENE_BOUNDS",
     "GENE_NAMES",
     "GENE_UNITS",
-    "PAPER_TABLE4",
     "Design",
     "Rig",
     "check_design_array",
@@ -30,34 +32,14 @@ __all__ = [
     "read_designs_csv",
 ]
 
-#: Names of the five optimised genes, in the order of the design vector (SPEC §1).
-GENE_NAMES: tuple[str, ...] = (
-    "rod_length",
-    "theta_platform",
-    "theta_base",
-    "radius_ratio",
-    "stroke",
-)
-#: Units of the genes at the interface.
-GENE_UNITS: tuple[str, ...] = ("mm", "deg", "deg", "", "mm")
 #: Paper bounds of the genes, shape (5, 2): rows follow :data:`GENE_NAMES`.
 GENE_BOUNDS: np.ndarray = np.array(
     [[300.0, 800.0], [15.0, 40.0], [15.0, 40.0], [0.5, 1.0], [300.0, 500.0]]
 )
 GENE_BOUNDS.setflags(write=False)
 
-#: The paper's reference designs (Table 4): ``x_init`` and ``x_opt``.
-BUILTIN_DESIGNS: dict[str, tuple[float, ...]] = {
-    "baseline": (300.0, 25.0, 25.0, 0.90, 350.0),
-    "paper-optimum": (300.0, 26.34, 27.22, 0.84, 378.15),
-}
-
-
-#: The paper's Table 4 (WSI deg, GSI kN/um, GLI) for the built-in designs, for comparison only.
-PAPER_TABLE4: dict[str, tuple[float, float, float]] = {
-    "baseline": (19.8, 1.101, 4.15),
-    "paper-optimum": (28.8, 1.27, 5.27),
-}
+#: The built-in designs: the paper's ``x_init`` (``baseline``) and ``x_opt`` (``paper-optimum``).
+BUILTIN_DESIGNS: dict[str, tuple[float, ...]] = dict(paper.DESIGNS)
 
 
 def _fmt(x: float) -> str:
@@ -67,7 +49,7 @@ def _fmt(x: float) -> str:
 def _range_error(name: str, low: float, high: float, unit: str, value: Any, *, open_low=False) -> str:
     lo = "(" if open_low else "["
     u = f" {unit}" if unit else ""
-    return f"{name} must lie in {lo}{_fmt(low)}, {_fmt(high)}]{u}, got {value!r}"
+    return f"{name} must lie in {lo}{_fmt(low)}, {_fmt(high)}]{u}, got {plain(value)}"
 
 
 class _Frozen(BaseModel):

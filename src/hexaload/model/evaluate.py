@@ -85,7 +85,7 @@ def index_records(labels, designs, rig: Rig | None = None, settings: IndexSettin
     labels : sequence of str
     designs : sequence of Design
     """
-    from hexaload.model.design import PAPER_TABLE4
+    from hexaload.paper import TABLE4 as PAPER_TABLE4
 
     rig = Rig() if rig is None else rig
     X = np.stack([d.to_array() for d in designs])

@@ -41,7 +41,8 @@ from typing import Any
 
 import numpy as np
 
-from hexaload.model.design import GENE_NAMES, PAPER_TABLE4, Design, Rig
+from hexaload.model.design import GENE_NAMES, Design, Rig
+from hexaload.paper import TABLE4 as PAPER_TABLE4
 from hexaload.model.indices import IndexSettings
 from hexaload.optimisation.comparison import RunFront, ideal_distance, ideal_nadir, rank_front, read_run_front
 from hexaload.surrogate.surrogates import OBJECTIVE_LABELS, OBJECTIVES

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hexaload.io.tables import table_to_markdown
-from hexaload.model.design import PAPER_TABLE4
+from hexaload.paper import TABLE4 as PAPER_TABLE4
 
 __all__ = ["calibration_markdown", "score_markdown"]
 

@@ -1,0 +1,60 @@
+"""The domain vocabulary: names, symbols, units and labels of the genes and the indices.
+
+Every table column, CSV header, JSON key, figure label and objective array of hexaload uses
+these names, in these orders. Nothing here computes anything.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "GENE_LABELS",
+    "GENE_NAMES",
+    "GENE_SYMBOLS",
+    "GENE_UNITS",
+    "INDEX_COLUMNS",
+    "INDEX_KEYS",
+    "INDEX_LABELS",
+    "INDEX_NAMES",
+    "INDEX_SENSES",
+    "INDEX_SHORT_LABELS",
+    "INDEX_UNITS",
+    "OBJECTIVES",
+    "OBJECTIVE_LABELS",
+]
+
+#: Names of the five genes, in the order of the design vector (SPEC §1).
+GENE_NAMES: tuple[str, ...] = ("rod_length", "theta_platform", "theta_base", "radius_ratio", "stroke")
+#: Units of the genes at the interface (``""``: dimensionless).
+GENE_UNITS: tuple[str, ...] = ("mm", "deg", "deg", "", "mm")
+#: The paper's symbols of the genes (tables and figures).
+GENE_SYMBOLS: dict[str, str] = {
+    "rod_length": "L_rod",
+    "theta_platform": "θ1",
+    "theta_base": "θ2",
+    "radius_ratio": "r/R",
+    "stroke": "δl",
+}
+#: Axis labels of the genes: symbol and unit.
+GENE_LABELS: dict[str, str] = {
+    g: f"{GENE_SYMBOLS[g]} ({u})" if u else GENE_SYMBOLS[g] for g, u in zip(GENE_NAMES, GENE_UNITS, strict=True)
+}
+
+#: The full-model indices of SPEC §5, in the order of every objective array of the project.
+INDEX_NAMES: tuple[str, ...] = ("wsi_deg", "gsi_kn_per_um", "gli")
+#: The objectives of the paper's problem: the three indices, all maximised.
+OBJECTIVES: tuple[str, ...] = INDEX_NAMES
+#: Units of the indices.
+INDEX_UNITS: dict[str, str] = {"wsi_deg": "deg", "gsi_kn_per_um": "kN/µm", "gli": ""}
+#: Natural sense of each index (larger is better for all three).
+INDEX_SENSES: dict[str, str] = {"wsi_deg": "max", "gsi_kn_per_um": "max", "gli": "max"}
+#: Short keys of the indices (weighting schemes, ``eta.json``, single-objective tasks).
+INDEX_KEYS: dict[str, str] = {"wsi_deg": "wsi", "gsi_kn_per_um": "gsi", "gli": "gli"}
+#: Short labels (``WSI``) for text.
+INDEX_SHORT_LABELS: dict[str, str] = {"wsi_deg": "WSI", "gsi_kn_per_um": "GSI", "gli": "GLI"}
+#: Labels with units for tables and figure axes.
+INDEX_LABELS: dict[str, str] = {"wsi_deg": "WSI (deg)", "gsi_kn_per_um": "GSI (kN/µm)", "gli": "GLI"}
+#: Alias of :data:`INDEX_LABELS` for objective axes.
+OBJECTIVE_LABELS: dict[str, str] = INDEX_LABELS
+
+#: Columns that ``evaluate_designs`` returns: the indices and what limits the WSI.
+INDEX_COLUMNS: tuple[str, ...] = (*INDEX_NAMES, "wsi_limit", "limit_azimuth_deg", "limit_leg")
