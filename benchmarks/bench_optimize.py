@@ -39,7 +39,7 @@ def part_b(pop: int, gen: int, jobs: int, seed: int, out: Path | None) -> float:
     from hexaload.model import Rig
     from hexaload.optimisation.problem import FullModelProblem
     from hexaload.optimisation.schemes import load_scheme
-    from hexaload.optimisation.workflow import run_scheme
+    from hexaload.runs.mechanism import run_scheme
 
     problem = FullModelProblem(Rig(), jobs=jobs)
     scheme = load_scheme("unweighted")
@@ -64,12 +64,12 @@ def part_b(pop: int, gen: int, jobs: int, seed: int, out: Path | None) -> float:
 def part_a(n: int, pop: int, gen: int, jobs: int, seed: int, out: Path | None) -> float:
     from hexaload.optimisation.problem import SurrogateProblem
     from hexaload.optimisation.schemes import load_scheme
-    from hexaload.optimisation.workflow import run_scheme
+    from hexaload.runs.mechanism import run_scheme
     from hexaload.surrogate.eta import write_eta_file
-    from hexaload.surrogate.sampling import sample_designs
+    from hexaload.runs.sampling import sample_designs
     from hexaload.surrogate.sensitivity import ETA_KEYS, mars_importance, sensitivity_vectors
-    from hexaload.surrogate.surrogates import OBJECTIVES
-    from hexaload.surrogate.validation import fit_surrogates, read_samples
+    from hexaload.model.vocabulary import OBJECTIVES
+    from hexaload.studies.fit import fit_surrogates, read_samples
 
     with tempfile.TemporaryDirectory(prefix="bench_optimize_") as tmp:
         root = out if out is not None else Path(tmp)

@@ -29,9 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from hexaload.surrogate import MARS
-from hexaload.surrogate.sensitivity import run_sensitivity
-from hexaload.surrogate.surrogates import OBJECTIVES
-from hexaload.surrogate.validation import read_samples, run_fit
+from hexaload.studies.sensitivity import run_sensitivity
+from hexaload.model.vocabulary import OBJECTIVES
+from hexaload.studies.fit import read_samples, run_fit
 
 
 def main() -> int:

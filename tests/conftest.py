@@ -55,7 +55,8 @@ def small_surrogate_dir(tmp_path_factory):
     from hexaload.model.evaluate import evaluate_designs
     from hexaload.surrogate.eta import write_eta_file
     from hexaload.surrogate.mars import MARS
-    from hexaload.surrogate.surrogates import OBJECTIVES, SurrogateSet
+    from hexaload.model.vocabulary import OBJECTIVES
+    from hexaload.surrogate.surrogates import SurrogateSet
 
     folder = tmp_path_factory.mktemp("surrogate")
     X = random_designs(np.random.default_rng(0), 150)

@@ -12,9 +12,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hexaload.experiment.analysis import PAPER_RESULTS, analyse, moving_mean, read_log
-from hexaload.experiment.bench import LOG_COLUMNS, BenchSettings, load_bench, simulate, write_measurement
-from hexaload.experiment.campaign import (
+from hexaload.campaign.analysis import analyse, moving_mean, read_log
+from hexaload.paper import CAMPAIGN_RESULTS as PAPER_RESULTS
+from hexaload.campaign.bench import LOG_COLUMNS, BenchSettings, load_bench, simulate, write_measurement
+from hexaload.campaign.plan import (
     CampaignMatrix,
     build_conditions,
     build_plan,

@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 
+from hexaload.optimisation.pareto import nondominated
 from hexaload.optimisation.indicators import (
     HV_REFERENCE,
     Normalisation,
     generational_distance,
     hypervolume,
     inverted_generational_distance,
-    nondominated_indices,
     quality_indicators,
     reference_front,
     spacing,
@@ -93,7 +93,7 @@ def test_hv_of_two_points_by_hand_and_edge_cases():
 
 def test_nondominated_and_reference_front():
     F = np.array([[0.0, 1.0], [1.0, 0.0], [0.5, 0.5], [1.0, 1.0], [0.0, 1.0], [0.6, 0.6]])
-    assert nondominated_indices(F).tolist() == [0, 1, 2]  # duplicate row 4 dropped, 3 and 5 dominated
+    assert nondominated(F, unique=True).tolist() == [0, 1, 2]  # duplicate row 4 dropped, 3 and 5 dominated
     ref = reference_front([F[:2], F[2:], np.zeros((0, 2))])
     np.testing.assert_array_equal(ref, [[0.0, 1.0], [0.5, 0.5], [1.0, 0.0]])
     with pytest.raises(ValueError, match="non-empty"):

@@ -13,13 +13,11 @@ import pytest
 from hexaload.io import (
     atomic_write_text,
     read_numeric_csv,
-    read_run_info,
     staged_dir,
     table_to_markdown,
     write_csv,
-    write_run_info,
-    write_sidecar_info,
 )
+from hexaload.runs.metadata import read_run_info, write_run_info, write_sidecar_info
 from hexaload.parallel import map_tasks
 
 

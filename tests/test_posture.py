@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hexaload.experiment.posture import (
+from hexaload.studies.posture import (
     adjusting_leg_forces,
     compare_posture,
     fixed_posture_leg_forces,

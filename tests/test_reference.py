@@ -12,20 +12,19 @@ from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
-from hexaload.optimisation.benchmark_study import (
+from hexaload.studies.optimisers import (
     DONE_FILE,
     METHODS,
     objective_pairs,
     run_dir_for,
-    run_optimizer_study,
+    run_optimiser_study,
 )
 from hexaload.optimisation.mopso import (
     MOPSO,
-    constraint_dominates,
     grid_cells,
     mopso_mutation_probability,
-    nondominated_by_constraint_domination,
 )
+from hexaload.optimisation.pareto import constraint_dominates, nondominated_feasible
 from hexaload.optimisation.operators import VectorPM, VectorSBX
 from hexaload.optimisation.reference import (
     REFERENCE_OPTIMISERS,
@@ -33,7 +32,7 @@ from hexaload.optimisation.reference import (
     make_reference_optimiser,
     run_reference,
 )
-from hexaload.optimisation.runner import ProblemLabels
+from hexaload.optimisation.labels import ProblemLabels
 from tests.conftest import run_cli
 
 # ---------------------------------------------------------------------------------------------
@@ -108,8 +107,8 @@ def test_nondominated_by_constraint_domination():
     F = np.array([[0.0, 1.0], [1.0, 0.0], [1.0, 1.0], [-1.0, -1.0], [0.0, 1.0]])
     CV = np.array([0.0, 0.0, 0.0, 0.5, 0.0])
     # the infeasible (-1, -1) does not count; the duplicate (0, 1) is kept once
-    assert nondominated_by_constraint_domination(F, CV).tolist() == [0, 1]
-    assert nondominated_by_constraint_domination(F, np.array([0.3, 0.2, 0.4, 0.5, 0.9])).tolist() == [1]
+    assert nondominated_feasible(F, CV, unique=True).tolist() == [0, 1]
+    assert nondominated_feasible(F, np.array([0.3, 0.2, 0.4, 0.5, 0.9]), unique=True).tolist() == [1]
 
 
 def test_grid_cells_and_mutation_schedule():
@@ -289,7 +288,7 @@ def test_study_writes_table3_and_figure_and_resumes(tmp_path):
     p = ToyMechanism()
     out = tmp_path / "study"
     made = []
-    study = run_optimizer_study(p, out, eta=ETA, seeds=(0, 1), pop_size=16, n_gen=5, show_progress=False,
+    study = run_optimiser_study(p, out, eta=ETA, seeds=(0, 1), pop_size=16, n_gen=5, show_progress=False,
                                 on_run=lambda m, s, r: made.append((m, s)))
     assert len(made) == len(METHODS) * 2 and study.skipped == []
     for name in ("table3.csv", "table3.md", "indicators.csv", "reference_front.csv", "study.json", "figure_a1.png"):
@@ -307,7 +306,7 @@ def test_study_writes_table3_and_figure_and_resumes(tmp_path):
 
     # second call: nothing is redone, the results are the same
     stamp = {m: (run_dir_for(out, m, 0) / DONE_FILE).stat().st_mtime_ns for m in METHODS}
-    again = run_optimizer_study(p, out, eta=ETA, seeds=(0, 1), pop_size=16, n_gen=5, show_progress=False,
+    again = run_optimiser_study(p, out, eta=ETA, seeds=(0, 1), pop_size=16, n_gen=5, show_progress=False,
                                 on_run=lambda m, s, r: pytest.fail(f"{m} seed {s} was redone"))
     assert again.ran == [] and len(again.skipped) == len(METHODS) * 2
     assert stamp == {m: (run_dir_for(out, m, 0) / DONE_FILE).stat().st_mtime_ns for m in METHODS}
@@ -315,24 +314,24 @@ def test_study_writes_table3_and_figure_and_resumes(tmp_path):
 
     # an unfinished run (no done.json) is made again, alone
     (run_dir_for(out, "mopso", 1) / DONE_FILE).unlink()
-    third = run_optimizer_study(p, out, eta=ETA, seeds=(0, 1), pop_size=16, n_gen=5, show_progress=False)
+    third = run_optimiser_study(p, out, eta=ETA, seeds=(0, 1), pop_size=16, n_gen=5, show_progress=False)
     assert third.ran == [("mopso", 1)]
     strip = [{k: v for k, v in r.items() if k != "seconds_mean"} for r in study.table]
     assert [{k: v for k, v in r.items() if k != "seconds_mean"} for r in third.table] == strip  # same seed, same run
 
     # other settings in the same folder are refused
     with pytest.raises(ValueError, match="other settings"):
-        run_optimizer_study(p, out, eta=ETA, seeds=(0,), pop_size=16, n_gen=6, show_progress=False)
+        run_optimiser_study(p, out, eta=ETA, seeds=(0,), pop_size=16, n_gen=6, show_progress=False)
 
 
 def test_study_argument_errors(tmp_path):
     p = ToyMechanism()
     with pytest.raises(ValueError, match="methods must be among"):
-        run_optimizer_study(p, tmp_path, eta=ETA, methods=("nsga2-gsi", "cmaes"), show_progress=False)
+        run_optimiser_study(p, tmp_path, eta=ETA, methods=("nsga2-gsi", "cmaes"), show_progress=False)
     with pytest.raises(ValueError, match="needs the η vector"):
-        run_optimizer_study(p, tmp_path, eta={"unweighted": 20.0}, methods=("nsga2-gsi",), show_progress=False)
+        run_optimiser_study(p, tmp_path, eta={"unweighted": 20.0}, methods=("nsga2-gsi",), show_progress=False)
     with pytest.raises(ValueError, match="distinct"):
-        run_optimizer_study(p, tmp_path, eta=ETA, seeds=(1, 1), show_progress=False)
+        run_optimiser_study(p, tmp_path, eta=ETA, seeds=(1, 1), show_progress=False)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -356,7 +355,7 @@ def test_cli_compare_optimizers_tiny(tmp_path, surrogate_dir):
         assert (out / name).is_file()
     assert len(list((out / "runs").glob(f"*/seed_0/{DONE_FILE}"))) == len(METHODS)
     # the NSGA-II folders are those of `hexaload optimize` (compare-schemes / select read them)
-    from hexaload.optimisation.comparison import read_run_front
+    from hexaload.studies.schemes import read_run_front
 
     front = read_run_front(run_dir_for(out, "nsga2-gsi", 0))
     assert front.scheme == "gsi" and front.model == "surrogate" and len(front.objectives) >= 1

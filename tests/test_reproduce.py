@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import pytest
 
-from hexaload.experiment.reproduce import STAGES, ReproduceSettings, reproduce
+from hexaload.studies.reproduce import STAGES, ReproduceSettings, reproduce
 from hexaload.model import Rig
 
 

@@ -1,4 +1,4 @@
-"""NSGA-II with per-variable operators and the checkpointing runner (hexaload.optimisation.runner)."""
+"""NSGA-II with per-variable operators and the checkpointing runner (hexaload.runs.nsga2)."""
 
 from __future__ import annotations
 
@@ -17,16 +17,13 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
-from hexaload.io import read_run_info
-from hexaload.optimisation.runner import (
-    ProblemLabels,
-    load_checkpoint,
-    make_nsga2,
-    nondominated_front,
-    problem_labels,
-    read_history,
-    run_nsga2,
-)
+from hexaload.runs.metadata import read_run_info
+from hexaload.optimisation.labels import ProblemLabels, problem_labels
+from hexaload.optimisation.nsga2 import make_nsga2
+from hexaload.optimisation.pareto import nondominated_feasible
+from hexaload.runs.checkpoint import load_checkpoint
+from hexaload.runs.fronts import read_history
+from hexaload.runs.nsga2 import run_nsga2
 
 SMALL = {"pop_size": 16, "n_gen": 12, "show_progress": False}
 
@@ -256,8 +253,8 @@ def test_front_never_contains_infeasible_points_when_feasible_exist():
     # the infeasible point 0 dominates every feasible point
     F = np.array([[0.0, 0.0], [1.0, 2.0], [2.0, 1.0], [2.0, 2.0], [0.5, 0.5]])
     CV = np.array([0.3, 0.0, 0.0, 0.0, 0.1])
-    np.testing.assert_array_equal(nondominated_front(F, CV), [1, 2])
-    np.testing.assert_array_equal(nondominated_front(F, np.ones(5) * [3, 2, 1, 5, 4]), [2])
+    np.testing.assert_array_equal(nondominated_feasible(F, CV), [1, 2])
+    np.testing.assert_array_equal(nondominated_feasible(F, np.ones(5) * [3, 2, 1, 5, 4]), [2])
 
 
 class AlwaysInfeasible(Problem):
@@ -416,7 +413,7 @@ def test_resume_in_another_process_equals_uninterrupted(tmp_path):
     script = (
         "import sys\n"
         "from pymoo.problems import get_problem\n"
-        "from hexaload.optimisation.runner import run_nsga2\n"
+        "from hexaload.runs.nsga2 import run_nsga2\n"
         "def stop(r):\n"
         "    if r.generation == 4:\n"
         "        raise SystemExit(3)\n"

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hexaload.model import GENE_BOUNDS, GENE_NAMES, compute_indices
-from hexaload.surrogate.sampling import (
+from hexaload.runs.sampling import (
     SAMPLE_COLUMNS,
     SamplingRun,
     lhs_designs,

@@ -9,20 +9,20 @@ import numpy as np
 import pytest
 from pymoo.core.problem import Problem
 
-import hexaload.optimisation.single_objective as so
+import hexaload.optimisation.ga as so
 from hexaload.optimisation.operators import sbx
-from hexaload.optimisation.runner import problem_labels
-from hexaload.optimisation.single_objective import (
+from hexaload.optimisation.labels import problem_labels
+from hexaload.optimisation.ga import (
     SA_SBX_ALPHA,
     VARIANTS,
     SingleObjectiveProblem,
     dynamic_pm_eta,
     objective_index,
     run_ga,
-    run_single_objective_study,
     sa_sbx_update,
     sbx_per_entry,
 )
+from hexaload.studies.single_objective import run_single_objective_study
 from tests.conftest import run_cli
 
 # ---------------------------------------------------------------------------------------------

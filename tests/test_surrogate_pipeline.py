@@ -12,9 +12,10 @@ import pytest
 
 from hexaload.model import GENE_NAMES
 from hexaload.surrogate.eta import read_eta_file
-from hexaload.surrogate.sampling import sample_designs
-from hexaload.surrogate.surrogates import OBJECTIVES, SurrogateSet
-from hexaload.surrogate.validation import cross_validate, fold_indices, holdout_metrics, read_samples
+from hexaload.runs.sampling import sample_designs
+from hexaload.model.vocabulary import OBJECTIVES
+from hexaload.surrogate.surrogates import SurrogateSet
+from hexaload.studies.fit import cross_validate, fold_indices, holdout_metrics, read_samples
 
 
 def cli(*args, cwd, check=True):

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from hexaload.experiment.tolerance import perturbed_mechanism, tolerance_study
+from hexaload.studies.tolerance import perturbed_mechanism, tolerance_study
 from hexaload.model import Design, IndexSettings, Rig, compute_indices, leg_lengths, loading_pose, mechanism
 from tests.conftest import random_designs
 

@@ -5,7 +5,7 @@ Every check raises :class:`ParameterError` (a ``ValueError``) whose message read
     <parameter> must be <what is allowed>, got <value>
 
 with the value as a plain number (``900.0``, never ``np.float64(900.0)``), for example
-``pop_size must be an integer >= 2, got 1`` or ``model must be one of 'surrogate', 'full', got
+``pop_size must be an integer >= 2, got 1`` or ``model must be one of surrogate, full, got
 'fast'``. Messages name Python parameters; the command line maps them to its flags
 (:mod:`hexaload.cli.common`). The checks return the normalised value (a Python ``int``,
 ``float``, ``bool`` or tuple), in the spirit of scikit-learn's ``Interval``/``StrOptions``.
@@ -100,8 +100,10 @@ class Interval:
         return self.closed in ("both", "right")
 
     def describe(self) -> str:
-        """``an integer >= 2``, ``a number in [0, 90] deg``, ``a number > 0``."""
+        """``an integer >= 2``, ``a number in [0, 90] deg``, ``a finite number > 0``."""
         what = "an integer" if self.kind == "integer" else "a number"
+        if self.kind == "number" and (self.low is None or self.high is None):
+            what = "a finite number"
         if self.low is not None and self.high is not None:
             lo = "[" if self._low_closed else "("
             hi = "]" if self._high_closed else ")"
@@ -111,7 +113,7 @@ class Interval:
         elif self.high is not None:
             text = f"{what} {'<=' if self._high_closed else '<'} {_bound(self.high)}"
         else:
-            text = what if self.kind == "integer" else f"{what} (finite)"
+            text = what
         return f"{text} {self.unit}" if self.unit else text
 
     def contains(self, x: float) -> bool:
@@ -169,7 +171,7 @@ def check_bool(value: Any, name: str) -> bool:
 
 
 def _options_text(options: Iterable[Any]) -> str:
-    return ", ".join(repr(o) for o in options)
+    return ", ".join(str(o) for o in options)
 
 
 def check_option(value: Any, name: str, options: Sequence[Any]) -> Any:

@@ -29,21 +29,16 @@ def register(app: typer.Typer) -> None:
         Writes samples.csv (every rig evaluated), best_rig.toml, ordering_rig.toml,
         report.md and run.json into OUT.
         """
-        import tomli_w
-
-        from hexaload.experiment.calibration import CalibrationSpace, calibrate, score_rig
+        from hexaload.studies.calibration import CalibrationSpace, calibrate, score_markdown, score_rig, write_calibration
 
         if score:
-            from hexaload.reporting.calibration_report import score_markdown
-
             typer.echo(score_markdown(score_rig(load_rig(rig), refit_rigidity=False)))
             return
         if out is None:
             raise ValueError("--out DIR is needed for a calibration study (or use --score)")
         if rig is not None:
             raise ValueError("--rig is only used with --score; the study searches the rig parameters")
-        from hexaload.io import atomic_write_text, progress, write_csv, write_run_info
-        from hexaload.reporting.calibration_report import calibration_markdown
+        from hexaload.io import progress
 
         space = CalibrationSpace()
         total = samples * len(space.loading_sides) + refine * refine_iter
@@ -52,16 +47,6 @@ def register(app: typer.Typer) -> None:
                 space, n_samples=samples, refine=refine, refine_iter=refine_iter, seed=seed, jobs=jobs,
                 on_progress=bar.advance,
             )
-        out.mkdir(parents=True, exist_ok=True)
-        write_csv(out / "samples.csv", result.samples)
-        atomic_write_text(out / "best_rig.toml", tomli_w.dumps({"rig": result.best["rig"].model_dump()}))
-        atomic_write_text(out / "ordering_rig.toml", tomli_w.dumps({"rig": result.best_ordering["rig"].model_dump()}))
-        report = calibration_markdown(result, n_samples=samples, seed=seed)
-        atomic_write_text(out / "report.md", report)
-        write_run_info(
-            out,
-            command="calibrate",
-            config={"space": space, "samples": samples, "refine": refine, "refine_iter": refine_iter, "jobs": jobs},
-            seed=seed,
-        )
+        settings = {"samples": samples, "refine": refine, "refine_iter": refine_iter, "jobs": jobs}
+        report = write_calibration(result, out, space=space, settings=settings, seed=seed)
         typer.echo(report)

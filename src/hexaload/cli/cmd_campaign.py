@@ -31,8 +31,8 @@ def register(app: typer.Typer) -> None:
         rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N: flag larger leg forces."),
     ) -> None:
         """The test matrix with commanded poses, actuator set-points, leg forces and flags."""
-        from hexaload.experiment._output import parse_float_list
-        from hexaload.experiment.campaign import build_plan, load_matrix, write_plan
+        from hexaload.cli.common import parse_float_list
+        from hexaload.campaign.plan import build_plan, load_matrix, write_plan
         from hexaload.model import parse_design
 
         rig_obj = load_rig(rig)
@@ -80,8 +80,8 @@ def register(app: typer.Typer) -> None:
         """Virtual bench: predict the rig's log for a plan from the model and an error model."""
         import numpy as np
 
-        from hexaload.experiment.bench import load_bench, mechanism_for_plan, simulate, write_measurement
-        from hexaload.experiment.campaign import read_plan
+        from hexaload.campaign.bench import load_bench, mechanism_for_plan, simulate, write_measurement
+        from hexaload.campaign.plan import read_plan
         from hexaload.model import parse_design
 
         bench = load_bench(
@@ -121,8 +121,8 @@ def register(app: typer.Typer) -> None:
         skip_bad: bool = typer.Option(False, "--skip-bad", help="Leave bad rows out (counted and listed) instead of refusing the file."),
     ) -> None:
         """Magnitude and direction errors, RMSE/max, moving means, repeatability, Figure 13."""
-        from hexaload.experiment.analysis import analyse, read_log, run_analysis
-        from hexaload.experiment.campaign import build_conditions, conditions_from_plan_file, load_matrix
+        from hexaload.campaign.analysis import analyse, read_log, run_analysis
+        from hexaload.campaign.plan import build_conditions, conditions_from_plan_file, load_matrix
 
         if plan is not None and config is not None:
             raise ValueError("give either --plan or --config for the test matrix, not both")

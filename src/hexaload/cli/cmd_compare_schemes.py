@@ -18,7 +18,7 @@ def register(app: typer.Typer) -> None:
         ),
     ) -> None:
         """Figure 8 and Table 2 of the paper from one run folder per scheme."""
-        from hexaload.optimisation.comparison import load_and_compare, write_comparison
+        from hexaload.studies.schemes import load_and_compare, write_comparison
 
         comp = load_and_compare(list(run), n_top=top, ranking=ranking)
         config = {"runs": [str(r) for r in run], "top": top, "ranking": ranking}

@@ -28,8 +28,8 @@ def register(app: typer.Typer) -> None:
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Fit one MARS per objective; write Table 1 (k-fold CV), hold-out metrics, Figure 5, models."""
-        from hexaload.surrogate.surrogates import OBJECTIVE_LABELS, OBJECTIVES
-        from hexaload.surrogate.validation import run_fit
+        from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
+        from hexaload.studies.fit import run_fit
 
         rep = run_fit(train, holdout, out, degree=degree, folds=folds, cv_seed=cv_seed, jobs=jobs, drop_nan=drop_nan,
                       mars_params=None if nk is None else {"nk": nk}, show_progress=not quiet)  # fmt: skip

@@ -35,23 +35,15 @@ def register(app: typer.Typer) -> None:
 
         SBX and polynomial mutation use the scheme's per-gene distribution indices.
         """
-        from hexaload.optimisation.problem import MODEL_SOURCES, make_problem
+        from hexaload.optimisation.problem import MODEL_SOURCES, default_eta_file, load_surrogates, make_problem
         from hexaload.optimisation.schemes import load_scheme
-        from hexaload.optimisation.workflow import run_scheme
+        from hexaload.runs.mechanism import run_scheme
+        from hexaload.validation import check_option
 
-        if model not in MODEL_SOURCES:
-            raise ValueError(f"--model must be one of {', '.join(MODEL_SOURCES)}, got {model!r}")
+        check_option(model, "model", MODEL_SOURCES)
         the_rig = load_rig(rig)
-        if eta is None and models is not None and (models / "eta.json").is_file():
-            eta = models / "eta.json"
-        the_scheme = load_scheme(scheme, eta)
-        surrogates = None
-        if model == "surrogate":
-            from hexaload.surrogate.surrogates import SurrogateSet
-
-            if models is None:
-                raise ValueError("--model surrogate needs --models DIR (a surrogate folder written by `hexaload fit`)")
-            surrogates = SurrogateSet.load(models)
+        the_scheme = load_scheme(scheme, default_eta_file(models, eta))
+        surrogates = load_surrogates(models) if model == "surrogate" else None
         problem = make_problem(model, surrogates=surrogates, rig=the_rig, jobs=jobs, wsi_min=wsi_min)
 
         lines = not quiet and not sys.stderr.isatty()

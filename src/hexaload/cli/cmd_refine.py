@@ -30,9 +30,9 @@ def register(app: typer.Typer) -> None:
 
         Writes round_R/{models,run,data.csv}, rounds.csv and run.json into OUT.
         """
-        from hexaload.optimisation.refinement import refine_surrogates
+        from hexaload.studies.refinement import refine_surrogates
         from hexaload.optimisation.schemes import load_scheme
-        from hexaload.surrogate.validation import read_samples
+        from hexaload.surrogate.fitting import read_samples
 
         samples = read_samples(train, role="training")
 

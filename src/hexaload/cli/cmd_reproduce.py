@@ -25,7 +25,7 @@ def register(app: typer.Typer) -> None:
 
         Writes OUT/report.md with every table and figure, OUT/stages.json and OUT/run.json.
         """
-        from hexaload.experiment.reproduce import ReproduceSettings, reproduce
+        from hexaload.studies.reproduce import ReproduceSettings, reproduce
 
         settings = ReproduceSettings(seed=seed, jobs=jobs, quick=quick)
 

@@ -28,7 +28,7 @@ def register(app: typer.Typer) -> None:
         Interrupted runs resume where they stopped when the same command is run again.
         """
         from hexaload.io import progress
-        from hexaload.surrogate.sampling import SamplingRun, run_info_path
+        from hexaload.runs.sampling import SamplingRun, run_info_path
 
         the_rig = load_rig(rig)
         run = SamplingRun.open(out, n, seed, rig=the_rig, chunk=chunk, overwrite=overwrite)

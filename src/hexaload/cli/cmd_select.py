@@ -24,7 +24,7 @@ def register(app: typer.Typer) -> None:
         jobs: int = JOBS_OPTION,
     ) -> None:
         """Selected design, Table 4 against the baseline, Figure 9 and the front's full-model check."""
-        from hexaload.optimisation.selection import select_design, write_selection
+        from hexaload.studies.selection import select_design, write_selection
 
         the_rig = load_rig(rig) if rig is not None else None
         sel = select_design(run, rule=rule, values=values, rig=the_rig, jobs=jobs)

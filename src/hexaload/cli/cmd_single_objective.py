@@ -39,8 +39,8 @@ def register(app: typer.Typer) -> None:
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Maximise each index alone with four operator settings over the same seeds (Figure 7)."""
-        from hexaload.optimisation.benchmark_study import mechanism_problem
-        from hexaload.optimisation.single_objective import run_single_objective_study
+        from hexaload.optimisation.problem import mechanism_problem
+        from hexaload.studies.single_objective import run_single_objective_study
 
         problem, eta_vectors, desc = mechanism_problem(
             model, models=models, eta_file=eta, rig=load_rig(rig), jobs=jobs, wsi_min=wsi_min

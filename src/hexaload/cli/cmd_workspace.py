@@ -23,7 +23,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Draw Figure 2 (boundary and regular cap) and Figure 10 (3-D workspace, profiles,
         LLI and LSI surfaces), and write the boundaries as CSV."""
-        from hexaload.experiment.workspace import write_workspace_outputs
+        from hexaload.studies.workspace import write_workspace_outputs
         from hexaload.model.design import parse_design
 
         parsed = [parse_design(t) for t in design]

@@ -1,19 +1,82 @@
-"""Helpers shared by the CLI commands: loading the rig, printing, writing JSON."""
+"""Helpers shared by the CLI commands: loading the rig, printing, parsing lists, and the map from
+the library's parameter names to the command-line flags.
+
+The library names Python parameters in its messages (``pop_size must be an integer >= 2, got
+1``; ``pass overwrite=True to replace it``); :func:`cli_message` rewrites them for the command
+line (``--pop must be ...``; ``pass --overwrite to replace it``).
+"""
 
 from __future__ import annotations
 
 import json
+import math
+import re
 from pathlib import Path
 from typing import Any
 
 import typer
 
-from hexaload.io.runinfo import json_default
+from hexaload.io.jsonio import json_default
 from hexaload.model.design import Rig
+from hexaload.validation import ParameterError
+
+__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "load_rig", "parse_float_list"]
 
 RIG_OPTION = typer.Option(None, "--rig", help="TOML file with a \\[rig] table overriding the default rig.")
 JOBS_OPTION = typer.Option(1, "--jobs", "-j", min=1, help="Worker processes.")
 QUIET_OPTION = typer.Option(False, "--quiet", "-q", help="No progress bar.")
+
+#: Library parameter name → command-line flag (the same name throughout the commands).
+PARAMETER_FLAGS: dict[str, str] = {
+    "pop_size": "--pop",
+    "n_gen": "--gen",
+    "seed": "--seed",
+    "jobs": "--jobs",
+    "out": "--out",
+    "models": "--models",
+    "eta_file": "--eta",
+    "overwrite": "--overwrite",
+    "resume": "--resume",
+    "model": "--model",
+    "scheme": "--scheme",
+    "rule": "--rule",
+    "values": "--values",
+    "sobol_n": "--sobol-n",
+    "chunk": "--chunk",
+    "wsi_min": "--wsi-min",
+    "ranking": "--ranking",
+    "n_top": "--top",
+    "skip_bad": "--skip-bad",
+    "redo": "--redo",
+    "normalisation": "--normalisation",
+    "floor": "--floor",
+    "rounds": "--rounds",
+    "folds": "--folds",
+    "degree": "--degree",
+    "cv_seed": "--cv-seed",
+    "drop_nan": "--drop-nan",
+    "sigma_joint_mm": "--sigma",
+    "n_samples": "--n",
+    "phi_step_deg": "--phi-step",
+    "n_psi": "--n-psi",
+}
+
+_ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
+
+
+def cli_message(exc: ValueError) -> str:
+    """The message of a library error with its Python parameter names turned into flags."""
+    text = str(exc)
+    if isinstance(exc, ParameterError) and exc.parameter in PARAMETER_FLAGS and text.startswith(exc.parameter):
+        text = PARAMETER_FLAGS[exc.parameter] + text[len(exc.parameter):]
+
+    def flag(m: re.Match) -> str:
+        name, value = m.group(1), m.group(2)
+        if name not in PARAMETER_FLAGS:
+            return m.group(0)
+        return PARAMETER_FLAGS[name] if value == "True" else f"{PARAMETER_FLAGS[name]} {value}"
+
+    return _ASSIGN.sub(flag, text)
 
 
 def load_rig(path: Path | None) -> Rig:
@@ -24,3 +87,21 @@ def load_rig(path: Path | None) -> Rig:
 def echo_json(obj: Any) -> None:
     """Print one JSON object on stdout."""
     typer.echo(json.dumps(obj, indent=2, default=json_default))
+
+
+def parse_float_list(text: str, name: str, *, min_len: int = 1) -> list[float]:
+    """Parse ``"0,90"`` into ``[0.0, 90.0]``; ValueError naming the option on bad input."""
+    parts = [p.strip() for p in str(text).split(",")]
+    parts = [p for p in parts if p]
+    if len(parts) < min_len:
+        raise ValueError(f"{name}: give at least {min_len} comma-separated number(s), got {text!r}")
+    out = []
+    for p in parts:
+        try:
+            x = float(p)
+        except ValueError:
+            raise ValueError(f"{name}: not a number: {p!r} (in {text!r})") from None
+        if not math.isfinite(x):
+            raise ValueError(f"{name}: values must be finite, got {p!r}")
+        out.append(x)
+    return out

@@ -1,12 +1,17 @@
 """The ``hexaload`` command: discovers the ``cmd_*`` modules and maps errors to exit codes.
 
 Exit codes: 0 success, 1 interrupted, 2 bad input (a ``ValueError`` from the library, whose
-message names the parameter, the allowed range and the value given).
+message names the parameter, the allowed range and the value given; parameter names are
+shown as the command's flags, :func:`hexaload.cli.common.cli_message`).
+
+The command line draws figures into files only: it selects matplotlib's non-interactive
+``Agg`` backend once, at start-up (``MPLBACKEND``; the library never chooses a backend).
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -56,6 +61,7 @@ _register_commands()
 
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code (the console script exits with it)."""
+    os.environ["MPLBACKEND"] = "Agg"
     try:
         app(args=argv, prog_name="hexaload")
     except SystemExit as exc:
@@ -65,7 +71,9 @@ def main(argv: list[str] | None = None) -> int:
         typer.echo("interrupted", err=True)
         return 1
     except ValueError as exc:
-        typer.echo(f"error: {exc}", err=True)
+        from hexaload.cli.common import cli_message
+
+        typer.echo(f"error: {cli_message(exc)}", err=True)
         return 2
     return 0
 

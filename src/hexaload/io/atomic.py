@@ -59,13 +59,23 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def save_figure(fig, path: str | Path, **kwargs) -> Path:
-    """Save a matplotlib figure atomically; the format follows the suffix (png, svg, pdf)."""
+def save_figure(fig, path: str | Path, *, close: bool = True, **kwargs) -> Path:
+    """Save a matplotlib figure atomically; the format follows the suffix (png, svg, pdf).
+
+    The figure is closed afterwards (``close=False`` keeps it open), also when saving fails,
+    so that writers never leave figures in pyplot's registry. The backend is not touched.
+    """
     path = Path(path)
     kwargs.setdefault("dpi", 150)
     kwargs.setdefault("bbox_inches", "tight")
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
+    finally:
+        if close:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
     return path
 
 
@@ -80,7 +90,7 @@ def staged_dir(out: str | Path) -> Iterator[Path]:
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out}: exists and is not a folder")
+        raise ValueError(f"{out}: exists and is not a folder")
     parent = out.absolute().parent
     parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".staging", dir=parent))

@@ -35,6 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from hexaload.optimisation.pareto import nondominated
+
 __all__ = [
     "HV_REFERENCE",
     "INDICATORS",
@@ -42,7 +44,6 @@ __all__ = [
     "generational_distance",
     "hypervolume",
     "inverted_generational_distance",
-    "nondominated_indices",
     "quality_indicators",
     "reference_front",
     "spacing",
@@ -88,23 +89,6 @@ def to_minimisation(values: ArrayLike, senses: Sequence[str]) -> np.ndarray:
     return arr * signs
 
 
-def nondominated_indices(F: ArrayLike) -> np.ndarray:
-    """Sorted indices of the non-dominated rows of ``F`` (minimisation), duplicates kept once.
-
-    Of several identical rows only the first is returned.
-    """
-    F = _matrix(F, "F")
-    n = len(F)
-    if n == 0:
-        return np.zeros(0, dtype=int)
-    _, first = np.unique(F, axis=0, return_index=True)
-    cand = np.sort(first)
-    from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
-
-    front = NonDominatedSorting().do(F[cand], only_non_dominated_front=True)
-    return np.sort(cand[np.asarray(front, dtype=int)])
-
-
 def reference_front(fronts: Sequence[ArrayLike]) -> np.ndarray:
     """The non-dominated union of several sets (minimisation), duplicates removed.
 
@@ -126,7 +110,7 @@ def reference_front(fronts: Sequence[ArrayLike]) -> np.ndarray:
     if len(n_obj) > 1:
         raise ValueError(f"the sets have different numbers of objectives: {sorted(n_obj)}")
     union = _matrix(np.vstack(parts), "fronts")
-    ref = union[nondominated_indices(union)]
+    ref = union[nondominated(union, unique=True)]
     order = np.lexsort(ref.T[::-1])
     return ref[order]
 

@@ -62,60 +62,20 @@ from pymoo.core.population import Population
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from pymoo.termination.max_gen import MaximumGenerationTermination
-from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
+
+from hexaload.optimisation.pareto import constraint_dominates, nondominated_feasible
 
 __all__ = [
     "MOPSO",
-    "constraint_dominates",
     "default_divisions",
     "grid_cells",
     "mopso_mutation_probability",
-    "nondominated_by_constraint_domination",
 ]
 
 
 # ---------------------------------------------------------------------------------------------
 # Pure helpers
 # ---------------------------------------------------------------------------------------------
-
-
-def constraint_dominates(Fa: np.ndarray, CVa: np.ndarray, Fb: np.ndarray, CVb: np.ndarray) -> np.ndarray:
-    """Row-wise constraint-domination ``a ≺ b`` (minimisation).
-
-    Parameters
-    ----------
-    Fa, Fb : numpy.ndarray, shape (n, n_obj)
-    CVa, CVb : numpy.ndarray, shape (n,)
-        Total constraint violation (0 = feasible).
-
-    Returns
-    -------
-    numpy.ndarray of bool, shape (n,)
-    """
-    Fa, Fb = np.atleast_2d(Fa), np.atleast_2d(Fb)
-    CVa, CVb = np.asarray(CVa, dtype=float).reshape(-1), np.asarray(CVb, dtype=float).reshape(-1)
-    fa, fb = CVa <= 0, CVb <= 0
-    pareto = np.all(Fa <= Fb, axis=1) & np.any(Fa < Fb, axis=1)
-    return (fa & ~fb) | (~fa & ~fb & (CVa < CVb)) | (fa & fb & pareto)
-
-
-def nondominated_by_constraint_domination(F: np.ndarray, CV: np.ndarray) -> np.ndarray:
-    """Indices of the solutions no other solution constraint-dominates.
-
-    With feasible solutions present: the non-dominated feasible ones (identical objective
-    vectors kept once, the first). Without: the single least-violating one.
-    """
-    F = np.atleast_2d(np.asarray(F, dtype=float))
-    CV = np.asarray(CV, dtype=float).reshape(-1)
-    if len(F) == 0:
-        return np.zeros(0, dtype=int)
-    feas = np.flatnonzero(CV <= 0)
-    if len(feas) == 0:
-        return np.array([int(np.argmin(CV))])
-    _, first = np.unique(F[feas], axis=0, return_index=True)
-    cand = feas[np.sort(first)]
-    front = NonDominatedSorting().do(F[cand], only_non_dominated_front=True)
-    return np.sort(cand[np.asarray(front, dtype=int)])
 
 
 def grid_cells(F: np.ndarray, n_div: int) -> np.ndarray:
@@ -347,7 +307,7 @@ class MOPSO(Algorithm):
     def _update_repository(self, pop: Population) -> None:
         merged = Population.merge(self.repository, pop) if len(self.repository) else pop
         F, CV = merged.get("F"), merged.get("CV").reshape(-1)
-        keep = nondominated_by_constraint_domination(F, CV)
+        keep = nondominated_feasible(F, CV, unique=True)
         rep = merged[keep]
         if len(rep) > self.archive_size:
             rep = rep[self._truncate(rep.get("F"), len(rep) - self.archive_size)]

@@ -33,6 +33,7 @@ from pymoo.core.mutation import Mutation
 __all__ = [
     "VectorPM",
     "VectorSBX",
+    "check_bounds",
     "per_variable",
     "polynomial_mutation",
     "sbx",
@@ -124,7 +125,8 @@ def per_variable(value: ArrayLike, n_var: int, name: str, *, low: float = 0.0, h
     return np.broadcast_to(arr, (n_var,)).astype(float, copy=True)
 
 
-def _bounds(xl: ArrayLike, xu: ArrayLike, n_var: int) -> tuple[np.ndarray, np.ndarray]:
+def check_bounds(xl: ArrayLike, xu: ArrayLike, n_var: int) -> tuple[np.ndarray, np.ndarray]:
+    """Variable bounds as float arrays of shape (n_var,): finite, ``xl <= xu``."""
     if xl is None or xu is None:
         raise ValueError("xl and xu (variable bounds) are required by bounded SBX/PM, got None")
     lo = _as_float_array(xl, "xl")
@@ -238,7 +240,7 @@ def sbx(
     if a.ndim != 2:
         raise ValueError(f"parents_a must have shape (n, n_var), got shape {a.shape}")
     n, n_var = a.shape
-    lo, hi = _bounds(xl, xu, n_var)
+    lo, hi = check_bounds(xl, xu, n_var)
     a = _population(a, "parents_a", lo, hi)
     b = _population(parents_b, "parents_b", lo, hi)
     if b.shape != a.shape:
@@ -358,7 +360,7 @@ def polynomial_mutation(
     if arr.ndim != 2:
         raise ValueError(f"X must have shape (n, n_var), got shape {arr.shape}")
     n, n_var = arr.shape
-    lo, hi = _bounds(xl, xu, n_var)
+    lo, hi = check_bounds(xl, xu, n_var)
     arr = _population(arr, "X", lo, hi)
     eta_v = per_variable(eta, n_var, "eta")
     pv = per_variable(prob_var, n_var, "prob_var", high=1.0)

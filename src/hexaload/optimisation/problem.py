@@ -26,14 +26,18 @@ from __future__ import annotations
 
 import hashlib
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from pymoo.core.problem import Problem
 
-from hexaload.model.design import GENE_BOUNDS, GENE_NAMES, Rig, check_design_array
+from hexaload.model.design import GENE_BOUNDS, Rig, check_design_array
 from hexaload.model.indices import IndexSettings
-from hexaload.surrogate.surrogates import OBJECTIVES, SurrogateSet
+from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
+from hexaload.surrogate.eta import read_eta_file
+from hexaload.surrogate.surrogates import SurrogateSet
+from hexaload.validation import ParameterError, check_int, check_option, check_type
 
 __all__ = [
     "CONSTRAINT_NAME",
@@ -42,7 +46,10 @@ __all__ = [
     "FullModelProblem",
     "MechanismProblem",
     "SurrogateProblem",
+    "default_eta_file",
+    "load_surrogates",
     "make_problem",
+    "mechanism_problem",
     "surrogate_fingerprint",
 ]
 
@@ -82,7 +89,7 @@ class MechanismProblem(Problem):
         Constraint threshold in degrees (``G = wsi_min - WSI``), paper 25°.
     """
 
-    #: Labels read by :func:`hexaload.optimisation.runner.problem_labels`.
+    #: Labels read by :func:`hexaload.runs.nsga2.problem_labels`.
     variable_names: tuple[str, ...] = GENE_NAMES
     objective_names: tuple[str, ...] = OBJECTIVES
     objective_senses: tuple[str, ...] = ("max", "max", "max")
@@ -145,8 +152,7 @@ class SurrogateProblem(MechanismProblem):
     source = "surrogate"
 
     def __init__(self, surrogates: SurrogateSet, *, wsi_min: float = DEFAULT_WSI_MIN) -> None:
-        if not isinstance(surrogates, SurrogateSet):
-            raise ValueError(f"surrogates must be a SurrogateSet, got {type(surrogates).__name__}")
+        check_type(surrogates, "surrogates", SurrogateSet, "a SurrogateSet")
         self.surrogates = surrogates
         self._fingerprint = surrogate_fingerprint(surrogates)
         super().__init__(wsi_min=wsi_min)
@@ -185,8 +191,7 @@ class FullModelProblem(MechanismProblem):
         jobs: int = 1,
         wsi_min: float = DEFAULT_WSI_MIN,
     ) -> None:
-        if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-            raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+        check_int(jobs, "jobs", 1)
         self.rig = Rig() if rig is None else rig
         self.settings = IndexSettings() if settings is None else settings
         self.jobs = jobs
@@ -210,6 +215,24 @@ class FullModelProblem(MechanismProblem):
         }
 
 
+def default_eta_file(models: str | Path | None, eta_file: str | Path | None) -> Path | None:
+    """``eta_file`` if given, else ``MODELS/eta.json`` when it exists, else None."""
+    if eta_file is not None:
+        return Path(eta_file)
+    if models is not None and (Path(models) / "eta.json").is_file():
+        return Path(models) / "eta.json"
+    return None
+
+
+def load_surrogates(models: str | Path | None) -> SurrogateSet:
+    """The surrogate set of folder ``models`` (required by the surrogate model)."""
+    if models is None:
+        raise ParameterError(
+            "models", "the surrogate model needs models=DIR (a surrogate folder written by `hexaload fit`)"
+        )
+    return SurrogateSet.load(models)
+
+
 def make_problem(
     model: str = "surrogate",
     *,
@@ -220,10 +243,53 @@ def make_problem(
     wsi_min: float = DEFAULT_WSI_MIN,
 ) -> MechanismProblem:
     """The problem for ``model`` (``"surrogate"`` needs ``surrogates``; ``"full"`` uses the rig)."""
-    if model not in MODEL_SOURCES:
-        raise ValueError(f"model must be one of {', '.join(MODEL_SOURCES)}, got {model!r}")
+    check_option(model, "model", MODEL_SOURCES)
     if model == "surrogate":
         if surrogates is None:
-            raise ValueError("the surrogate model needs a surrogate set (--models DIR, written by `hexaload fit`)")
+            raise ParameterError("surrogates", "the surrogate model needs a surrogate set (surrogates, a folder written by `hexaload fit`)")
         return SurrogateProblem(surrogates, wsi_min=wsi_min)
     return FullModelProblem(rig, settings, jobs=jobs, wsi_min=wsi_min)
+
+
+def mechanism_problem(
+    model: str = "surrogate",
+    *,
+    models: str | Path | None = None,
+    eta_file: str | Path | None = None,
+    rig=None,
+    jobs: int = 1,
+    wsi_min: float = 25.0,
+) -> tuple[Problem, dict[str, np.ndarray], dict[str, Any]]:
+    """The mechanism problem and η vectors the studies' commands use.
+
+    Parameters
+    ----------
+    model : {"surrogate", "full"}
+    models : path, optional
+        Surrogate folder (``hexaload fit``); required for ``surrogate``.
+    eta_file : path, optional
+        ``eta.json`` (``hexaload sensitivity``); default ``MODELS/eta.json``.
+    rig : Rig, optional
+    jobs : int
+        Worker processes of the full model.
+    wsi_min : float
+        Constraint WSI >= wsi_min (deg).
+
+    Returns
+    -------
+    problem, eta, description
+        ``eta`` maps ``unweighted``, ``gsi``, ``wsi``, ``gli`` to vectors of shape (5,);
+        ``description`` is JSON-able provenance for ``study.json``.
+    """
+    check_option(model, "model", MODEL_SOURCES)
+    eta_file = default_eta_file(models, eta_file)
+    if eta_file is None:
+        raise ParameterError(
+            "eta_file", "eta_file is needed (eta.json written by `hexaload sensitivity`), or a models folder holding one"
+        )
+    eta = read_eta_file(eta_file)
+    surrogates = load_surrogates(models) if model == "surrogate" else None
+    problem = make_problem(model, surrogates=surrogates, rig=rig, jobs=jobs, wsi_min=wsi_min)
+    desc = {"model": model, "models": None if models is None else str(models), "eta_file": str(eta_file),
+            "wsi_min_deg": float(wsi_min)}
+    return problem, eta, desc

@@ -64,9 +64,10 @@ from pymoo.core.problem import Problem
 from pymoo.util.ref_dirs import get_reference_directions
 from scipy.spatial.distance import cdist
 
+from hexaload.optimisation.labels import ProblemLabels, problem_labels
 from hexaload.optimisation.mopso import MOPSO, default_divisions
-from hexaload.optimisation.operators import VectorPM, VectorSBX, _bounds
-from hexaload.optimisation.runner import ProblemLabels, nondominated_front, problem_labels
+from hexaload.optimisation.operators import VectorPM, VectorSBX, check_bounds
+from hexaload.optimisation.pareto import nondominated_feasible
 
 __all__ = [
     "REFERENCE_LABELS",
@@ -381,7 +382,7 @@ def _summary(gen: int, n_eval: int, labels: ProblemLabels, F: np.ndarray, CV: np
         "generation": gen,
         "n_eval": n_eval,
         "n_feasible": int(feas.sum()),
-        "n_front": int(len(nondominated_front(F, CV))) if feas.any() else 0,
+        "n_front": int(len(nondominated_feasible(F, CV))) if feas.any() else 0,
         "min_cv": float(CV.min()) if len(CV) else math.nan,
     }
     obj = labels.report(F)
@@ -432,7 +433,7 @@ def run_reference(
         raise ValueError(f"problem must be a pymoo Problem, got {type(problem).__name__}")
     if problem.xl is None or problem.xu is None:
         raise ValueError(f"{type(problem).__name__} has no bounds (xl/xu)")
-    _bounds(problem.xl, problem.xu, int(problem.n_var))
+    check_bounds(problem.xl, problem.xu, int(problem.n_var))
     n_gen = _positive_int(n_gen, "n_gen")
     labels = problem_labels(problem) if labels is None else labels
     alg, settings = make_reference_optimiser(name, problem.n_var, problem.n_obj, pop_size=pop_size, **options)
@@ -457,10 +458,10 @@ def run_reference(
     X, F, G, CV = _arrays(alg.pop, problem)
     if name == "mopso":
         fX, fF, fG, fCV = _arrays(alg.repository, problem)
-        keep = nondominated_front(fF, fCV)
+        keep = nondominated_feasible(fF, fCV)
     else:
         fX, fF, fG, fCV = X, F, G, CV
-        keep = nondominated_front(F, CV)
+        keep = nondominated_feasible(F, CV)
     n_gen_done = int(alg.n_iter) - 1
     if not history or history[-1]["n_eval"] != int(alg.evaluator.n_eval):
         # MOEA/D stops inside a generation when the budget is spent: count it as one more

@@ -23,12 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-from hexaload.model.design import GENE_NAMES
+from hexaload.model.vocabulary import GENE_NAMES
 from hexaload.surrogate.eta import SCHEMES, read_eta_file
+from hexaload.validation import ParameterError, check_option
 
 __all__ = [
     "DEFAULT_ETA",
-    "PAPER_TABLE2",
     "SCHEMES",
     "SCHEME_LABELS",
     "SCHEME_OBJECTIVE",
@@ -51,13 +51,6 @@ SCHEME_OBJECTIVE: dict[str, str | None] = {
     "gsi": "gsi_kn_per_um",
     "wsi": "wsi_deg",
     "gli": "gli",
-}
-#: The paper's Table 2 (top-50 means of WSI deg, GSI kN/µm, GLI), for comparison only.
-PAPER_TABLE2: dict[str, tuple[float, float, float]] = {
-    "unweighted": (34.929, 1.1093, 6.4168),
-    "gsi": (35.396, 1.1097, 6.3984),
-    "wsi": (35.423, 1.1071, 6.4127),
-    "gli": (35.352, 1.1034, 6.4233),
 }
 
 
@@ -120,13 +113,13 @@ def load_scheme(name: str, eta_file: str | Path | None = None) -> Scheme:
     ValueError
         Unknown scheme, a weighted scheme without a file, or an invalid file.
     """
-    if name not in SCHEMES:
-        raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {name!r}")
+    check_option(name, "scheme", SCHEMES)
     if eta_file is None:
         if name != "unweighted":
-            raise ValueError(
-                f"scheme {name!r} needs the sensitivity-weighted eta vectors: give --eta FILE "
-                "(eta.json, written by `hexaload sensitivity`) or a --models folder that holds one"
+            raise ParameterError(
+                "eta_file",
+                f"scheme {name!r} needs the sensitivity-weighted eta vectors: give eta_file=PATH "
+                "(eta.json, written by `hexaload sensitivity`) or a models folder that holds one",
             )
         return Scheme(name, np.full(len(GENE_NAMES), DEFAULT_ETA), "default")
     etas = read_eta_file(eta_file)

@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_text
-from hexaload.io.runinfo import read_json
-from hexaload.model.design import GENE_NAMES
+from hexaload.io.jsonio import read_json
+from hexaload.model.vocabulary import GENE_NAMES
 
-__all__ = ["NORMALISATIONS", "SCHEMES", "eta_from_sensitivity", "read_eta_file", "write_eta_file"]
+__all__ = ["NORMALISATIONS", "SCHEMES", "eta_document", "eta_from_sensitivity", "read_eta_file", "write_eta_file"]
 
 #: Normalisations of the weights.
 NORMALISATIONS: tuple[str, ...] = ("sum", "mean", "max")
@@ -68,8 +68,7 @@ def eta_from_sensitivity(m, *, c: float = 20.0, normalisation: str = "sum", floo
     return eta
 
 
-def write_eta_file(
-    path: str | Path,
+def eta_document(
     sensitivity: dict[str, Any],
     *,
     c: float = 20.0,
@@ -77,7 +76,7 @@ def write_eta_file(
     floor: float | None = None,
     criterion: str = "gcv",
 ) -> dict[str, Any]:
-    """Compute the eta vectors of the ``gsi``, ``wsi``, ``gli`` sensitivities and write them."""
+    """The content of ``eta.json``: the eta vectors of the ``gsi``, ``wsi``, ``gli`` sensitivities."""
     missing = [k for k in ("gsi", "wsi", "gli") if k not in sensitivity]
     if missing:
         raise ValueError(f"sensitivity needs vectors for gsi, wsi and gli; missing {', '.join(missing)}")
@@ -94,6 +93,20 @@ def write_eta_file(
         "sensitivity": {k: np.asarray(sensitivity[k], dtype=float).tolist() for k in ("gsi", "wsi", "gli")},
         "eta": eta,
     }
+    return doc
+
+
+def write_eta_file(
+    path: str | Path,
+    sensitivity: dict[str, Any],
+    *,
+    c: float = 20.0,
+    normalisation: str = "sum",
+    floor: float | None = None,
+    criterion: str = "gcv",
+) -> dict[str, Any]:
+    """Compute the eta vectors (:func:`eta_document`) and write them to ``path`` (atomically)."""
+    doc = eta_document(sensitivity, c=c, normalisation=normalisation, floor=floor, criterion=criterion)
     atomic_write_text(path, json.dumps(doc, indent=2) + "\n")
     return doc
 

@@ -18,16 +18,13 @@ from typing import Any
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_text
-from hexaload.io.runinfo import json_default, read_json
-from hexaload.model.design import GENE_NAMES, check_design_array
+from hexaload.io.jsonio import json_default, read_json
+from hexaload.model.design import check_design_array
+from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
 from hexaload.surrogate.mars import MARS
 
-__all__ = ["MANIFEST", "OBJECTIVES", "OBJECTIVE_LABELS", "SurrogateSet"]
+__all__ = ["MANIFEST", "SurrogateSet"]
 
-#: Objective columns, in the order of every objective array of the project.
-OBJECTIVES: tuple[str, ...] = ("wsi_deg", "gsi_kn_per_um", "gli")
-#: Short labels of the objectives for tables and figures.
-OBJECTIVE_LABELS: dict[str, str] = {"wsi_deg": "WSI (deg)", "gsi_kn_per_um": "GSI (kN/µm)", "gli": "GLI"}
 #: Manifest file of a surrogate folder.
 MANIFEST = "surrogates.json"
 

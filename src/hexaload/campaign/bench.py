@@ -1,0 +1,441 @@
+"""Virtual bench: what the rig of paper §4 would measure for a campaign plan, from the model.
+
+Per condition (vectorised over all conditions):
+
+1. **Actuator errors.** The legs reach ``l = l_set + o + e``: ``o`` is a zero-point
+   (calibration) error per actuator, drawn once per campaign (it repeats in every pass), ``e``
+   a positioning error drawn per condition and actuator. Legs are clamped to the stroke
+   ``[l_min, l_max]`` (a real actuator stops at its end; such conditions are reported).
+2. **Reached pose.** Forward kinematics (Newton, from the commanded pose) of the reached leg
+   lengths gives the pose ``(p_a, R_a)`` and its rod axis ``n_a = R_a e_z``.
+3. **Applied force.** The loading cylinder's force control gives the magnitude
+   ``F = F_cmd (1 + r) + a`` (relative error ``r``, absolute error ``a``, per condition).
+4. **Compliance.** The loaded platform deflects by ``dq = c K^-1 W`` with ``W = F (n_a, 0)``
+   (SPEC §3 sign convention), ``K = J^T diag(EA / l) J`` at the reached pose and ``c`` the
+   compliance factor (1: legs only, as the SPEC's stiffness model; > 1 for softer joints).
+   The rod is rigid on the platform, so its axis turns with the rotation part:
+   ``n_t = exp([dtheta]x) n_a`` (the translation ``dp`` moves the rod but does not turn it).
+   One linear step: the change of ``W`` with the deflection is second order and neglected.
+5. **Force sensor.** The tri-axial sensor reads ``S (F n_t) + w``: ``S`` a fixed mounting
+   misalignment (rotation by ``sensor_misalignment_deg`` about a random axis, drawn once per
+   campaign), ``w`` white noise per axis and condition.
+
+Randomness comes only from the ``numpy.random.Generator`` passed in (built from the seed with
+``numpy.random.default_rng(seed)`` by the callers). All standard-normal draws are taken
+whatever the sigmas, in a fixed order — the 6 leg offsets, the misalignment axis (3), then per
+condition in plan order the leg errors (N, 6), the relative force errors (N), the absolute
+force errors (N) and the sensor noise (N, 3) — so switching one source off never changes the
+draws of the others.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, field_validator
+
+from hexaload.campaign.plan import PlanFile, build_model, commanded_pose, read_toml_table
+from hexaload.model import (
+    Mechanism,
+    forward_kinematics,
+    jacobian,
+    leg_lengths,
+    leg_stiffnesses,
+    rod_wrench,
+    stiffness_matrix,
+)
+from hexaload.model.rotations import rotation_from_axis_angle
+
+__all__ = [
+    "LOG_COLUMNS",
+    "BenchSettings",
+    "Measurement",
+    "check_plan_matches",
+    "load_bench",
+    "simulate",
+    "write_measurement",
+]
+
+#: Columns of a rig log (simulated or real), in order. See ``docs/campaign.md``.
+LOG_COLUMNS = (
+    "condition",
+    "pass",
+    "phi_deg",
+    "psi_deg",
+    "force_cmd_N",
+    "nx_cmd",
+    "ny_cmd",
+    "nz_cmd",
+    "Fx_N",
+    "Fy_N",
+    "Fz_N",
+)
+
+
+def _sigma6(value: Any, name: str) -> float | list[float]:
+    if isinstance(value, list | tuple):
+        if len(value) != 6:
+            raise ValueError(f"{name} must be one number or six (one per actuator), got {len(value)} values")
+        vals = [float(v) for v in value]
+    else:
+        vals = [float(value)]
+    for v in vals:
+        if not (math.isfinite(v) and 0.0 <= v <= 100.0):
+            raise ValueError(f"{name} must lie in [0, 100] mm, got {v!r}")
+    return vals if isinstance(value, list | tuple) else vals[0]
+
+
+class BenchSettings(BaseModel):
+    """Error model of the virtual bench (``[bench]`` TOML table). Defaults in brackets.
+
+    Attributes
+    ----------
+    leg_offset_sigma_mm : float or six floats
+        Zero-point error per actuator, drawn once per campaign [0.05 mm].
+    leg_noise_sigma_mm : float or six floats
+        Positioning error per actuator and condition [0.01 mm].
+    compliance : bool
+        Deflect the loaded platform by ``c K^-1 W`` and turn the rod with it [true].
+    compliance_factor : float
+        ``c``, multiplies the leg-only compliance ``K^-1`` [1.0].
+    force_control_sigma_N : float
+        Absolute force-control error of the loading cylinder, per condition [5 N].
+    force_control_rel_sigma : float
+        Relative force-control error (gain), per condition [5e-4, i.e. 0.05 %].
+    sensor_noise_sigma_N : float
+        Noise of each axis of the tri-axial force sensor, per condition [2 N].
+    sensor_misalignment_deg : float
+        Fixed mounting misalignment of the sensor (angle of a rotation about a random axis,
+        drawn once per campaign) [0 deg].
+    clamp_to_stroke : bool
+        Stop legs at the stroke ends [true]; false lets set-points outside the stroke through.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    leg_offset_sigma_mm: float | list[float] = 0.05
+    leg_noise_sigma_mm: float | list[float] = 0.01
+    compliance: bool = True
+    compliance_factor: float = 1.0
+    force_control_sigma_N: float = 5.0
+    force_control_rel_sigma: float = 5e-4
+    sensor_noise_sigma_N: float = 2.0
+    sensor_misalignment_deg: float = 0.0
+    clamp_to_stroke: bool = True
+
+    @field_validator("leg_offset_sigma_mm", "leg_noise_sigma_mm", mode="before")
+    @classmethod
+    def _legs(cls, v: Any, info) -> Any:
+        try:
+            return _sigma6(v, info.field_name)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, ValueError) and info.field_name in str(exc):
+                raise
+            raise ValueError(f"{info.field_name} must be a number or six numbers (mm), got {v!r}") from None
+
+    @field_validator("compliance_factor", "force_control_sigma_N", "sensor_noise_sigma_N", "force_control_rel_sigma", "sensor_misalignment_deg")
+    @classmethod
+    def _nonneg(cls, v: float, info) -> float:
+        limits = {
+            "compliance_factor": 1e6,
+            "force_control_sigma_N": 1e9,
+            "sensor_noise_sigma_N": 1e9,
+            "force_control_rel_sigma": 1.0,
+            "sensor_misalignment_deg": 90.0,
+        }
+        hi = limits[info.field_name]
+        if not (math.isfinite(v) and 0.0 <= v <= hi):
+            raise ValueError(f"{info.field_name} must lie in [0, {hi:g}], got {v!r}")
+        return v
+
+    @classmethod
+    def ideal(cls) -> BenchSettings:
+        """Every error source off: the bench measures exactly the command."""
+        return cls(
+            leg_offset_sigma_mm=0.0,
+            leg_noise_sigma_mm=0.0,
+            compliance=False,
+            force_control_sigma_N=0.0,
+            force_control_rel_sigma=0.0,
+            sensor_noise_sigma_N=0.0,
+            sensor_misalignment_deg=0.0,
+        )
+
+    def leg_sigmas(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(offset, noise)`` sigmas per actuator, mm, shape (6,) each."""
+        return (
+            np.broadcast_to(np.asarray(self.leg_offset_sigma_mm, dtype=float), (6,)).copy(),
+            np.broadcast_to(np.asarray(self.leg_noise_sigma_mm, dtype=float), (6,)).copy(),
+        )
+
+
+def load_bench(config: str | Path | None = None, *, ideal: bool = False, **overrides: Any) -> BenchSettings:
+    """Bench settings: defaults (or all sources off with ``ideal``), then the ``[bench]`` table of
+    ``config``, then ``overrides`` (None values ignored)."""
+    base = BenchSettings.ideal().model_dump() if ideal else {}
+    data = read_toml_table(config, "bench")
+    source = f"{config} [bench]" if config is not None else "bench"
+    unknown = sorted(set(data) - set(BenchSettings.model_fields))
+    if unknown:
+        raise ValueError(f"{source}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(BenchSettings.model_fields)}")
+    base.update(data)
+    base.update({k: v for k, v in overrides.items() if v is not None})
+    return build_model(BenchSettings, base, source)
+
+
+def check_plan_matches(mech: Mechanism, plan: PlanFile, *, tol_mm: float = 1e-6) -> None:
+    """Raise a ValueError unless the plan's directions and set-points are those of ``mech``.
+
+    Guards against simulating a plan with another design or rig than it was made for.
+    """
+    c = plan.conditions
+    p, R = commanded_pose(mech, c.phi_deg, c.psi_deg)
+    dn = np.max(np.abs(R[..., :, 2] - plan.direction), axis=-1)
+    i = int(np.argmax(dn))
+    if dn[i] > 1e-9:
+        raise ValueError(
+            f"{plan.path}, line {i + 2}: commanded direction (nx, ny, nz) does not match phi_deg/psi_deg "
+            f"(difference {dn[i]:.3g})"
+        )
+    dl = np.max(np.abs(leg_lengths(mech, p, R) - plan.setpoints), axis=-1)
+    off = np.flatnonzero(dl > tol_mm)
+    if off.size:
+        i = int(off[0])
+        raise ValueError(
+            f"{plan.path}: the set-points of {off.size} condition(s) differ from the design's inverse "
+            f"kinematics (first at line {i + 2}, by {dl[i]:.3g} mm; largest {dl.max():.3g} mm; tolerance "
+            f"{tol_mm:g} mm): the plan was made for another design or rig (give --design/--rig as used "
+            "for 'campaign plan')"
+        )
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """Simulated log and the error budget behind it (arrays of length N, plan order).
+
+    ``measured`` (N, 3) is the sensor reading in N, base frame. ``reached_lengths`` (N, 6) mm,
+    ``position`` (N, 3) mm and ``rotation`` (N, 3, 3) the reached pose, ``axis`` (N, 3) its
+    platform axis; ``deflection`` (N, 6) the
+    compliance twist ``(dp mm, dtheta rad)``; ``rod_axis`` (N, 3) the loaded rod axis;
+    ``applied_N`` (N,) the cylinder force; ``saturated`` (N,) legs clamped to the stroke;
+    ``fk_iterations`` (N,).
+    """
+
+    plan: PlanFile
+    measured: np.ndarray
+    reached_lengths: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    deflection: np.ndarray
+    rod_axis: np.ndarray
+    applied_N: np.ndarray
+    saturated: np.ndarray
+    fk_iterations: np.ndarray
+    leg_offsets_mm: np.ndarray
+    sensor_rotation: np.ndarray
+
+    @property
+    def axis(self) -> np.ndarray:
+        """Platform (rod) axis of the reached pose before loading, shape (N, 3)."""
+        return self.rotation[:, :, 2]
+
+    def log_columns(self) -> dict[str, Any]:
+        c = self.plan.conditions
+        return {
+            "condition": c.condition,
+            "pass": c.pass_,
+            "phi_deg": c.phi_deg,
+            "psi_deg": c.psi_deg,
+            "force_cmd_N": c.force_N,
+            "nx_cmd": self.plan.direction[:, 0],
+            "ny_cmd": self.plan.direction[:, 1],
+            "nz_cmd": self.plan.direction[:, 2],
+            "Fx_N": self.measured[:, 0],
+            "Fy_N": self.measured[:, 1],
+            "Fz_N": self.measured[:, 2],
+        }
+
+    def detail_columns(self) -> dict[str, Any]:
+        n_cmd = self.plan.direction
+        cols: dict[str, Any] = {"condition": self.plan.conditions.condition}
+        for j in range(6):
+            cols[f"l{j + 1}_reached_mm"] = self.reached_lengths[:, j]
+        for j, a in enumerate("xyz"):
+            cols[f"{a}_reached_mm"] = self.position[:, j]
+        cols["pose_tilt_error_deg"] = angle_deg(self.axis, n_cmd)
+        for j, a in enumerate(("dx_mm", "dy_mm", "dz_mm", "dthx_rad", "dthy_rad", "dthz_rad")):
+            cols[a] = self.deflection[:, j]
+        cols["compliance_turn_deg"] = angle_deg(self.rod_axis, self.axis)
+        cols["rod_error_deg"] = angle_deg(self.rod_axis, n_cmd)
+        cols["applied_N"] = self.applied_N
+        cols["saturated"] = self.saturated.astype(int)
+        cols["fk_iterations"] = self.fk_iterations
+        return cols
+
+
+def angle_deg(a, b) -> np.ndarray:
+    """Angle between vectors (..., 3), deg, by atan2(|a x b|, a . b) (accurate near 0)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1)))
+
+
+def simulate(
+    mech: Mechanism,
+    plan: PlanFile,
+    bench: BenchSettings,
+    rng: np.random.Generator,
+    *,
+    show_progress: bool = False,
+) -> Measurement:
+    """Simulate the campaign of ``plan`` on ``mech`` (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        If the plan does not belong to ``mech`` or forward kinematics fails for a condition.
+    """
+    from hexaload.io import progress
+
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError("rng must be a numpy.random.Generator (numpy.random.default_rng(seed))")
+    check_plan_matches(mech, plan)
+    c = plan.conditions
+    N = len(c)
+    # --- random draws, fixed order (see module docstring) ---
+    z_offset = rng.standard_normal(6)
+    z_axis = rng.standard_normal(3)
+    z_legs = rng.standard_normal((N, 6))
+    z_rel = rng.standard_normal(N)
+    z_abs = rng.standard_normal(N)
+    z_sensor = rng.standard_normal((N, 3))
+
+    s_off, s_noise = bench.leg_sigmas()
+    offsets = s_off * z_offset
+    lengths = plan.setpoints + offsets + s_noise * z_legs
+    lmin, lmax = float(mech.l_min), float(mech.l_max)
+    saturated = np.zeros(N, dtype=bool)
+    if bench.clamp_to_stroke:
+        clamped = np.clip(lengths, lmin, lmax)
+        saturated = (clamped != lengths).any(axis=-1)
+        lengths = clamped
+
+    p_cmd, R_cmd = commanded_pose(mech, c.phi_deg, c.psi_deg)
+    position = np.empty((N, 3))
+    rotation = np.empty((N, 3, 3))
+    iters = np.zeros(N, dtype=int)
+    # chunks of one segment each, so long campaigns show progress
+    bounds = np.flatnonzero(np.diff(c.segment + 1000 * c.pass_)) + 1
+    chunks = np.split(np.arange(N), bounds)
+    with progress("virtual bench", len(chunks), enabled=show_progress) as bar:
+        for idx in chunks:
+            fk = forward_kinematics(mech, lengths[idx], p_cmd[idx], R_cmd[idx], tol=1e-9, max_iter=50)
+            if not fk.converged.all():
+                bad = idx[~fk.converged]
+                ids = ", ".join(str(int(c.condition[i])) for i in bad[:10])
+                raise ValueError(
+                    f"forward kinematics did not converge for condition(s) {ids}"
+                    + (f" and {bad.size - 10} more" if bad.size > 10 else "")
+                    + " (reached leg lengths near a singularity?)"
+                )
+            position[idx] = fk.position
+            rotation[idx] = fk.rotation
+            iters[idx] = fk.iterations
+            bar.advance()
+    axis = rotation[:, :, 2]
+
+    applied = c.force_N * (1.0 + bench.force_control_rel_sigma * z_rel) + bench.force_control_sigma_N * z_abs
+    deflection = np.zeros((N, 6))
+    rod_axis = axis
+    if bench.compliance and bench.compliance_factor > 0:
+        J = jacobian(mech, position, rotation)
+        K = stiffness_matrix(J, leg_stiffnesses(mech, lengths))
+        W = rod_wrench(axis, applied)
+        deflection = bench.compliance_factor * np.linalg.solve(K, W[..., None])[..., 0]
+        rod_axis = np.einsum("nij,nj->ni", rotation_from_axis_angle(deflection[:, 3:]), axis)
+
+    if bench.sensor_misalignment_deg > 0:
+        norm = np.linalg.norm(z_axis)
+        u = z_axis / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
+        S = rotation_from_axis_angle(np.deg2rad(bench.sensor_misalignment_deg) * u)
+    else:
+        S = np.eye(3)
+    force = applied[:, None] * rod_axis
+    if bench.sensor_misalignment_deg > 0:
+        force = force @ S.T
+    measured = force + bench.sensor_noise_sigma_N * z_sensor if bench.sensor_noise_sigma_N > 0 else force
+    return Measurement(
+        plan=plan,
+        measured=measured,
+        reached_lengths=lengths,
+        position=position,
+        rotation=rotation,
+        deflection=deflection,
+        rod_axis=rod_axis,
+        applied_N=applied,
+        saturated=saturated,
+        fk_iterations=iters,
+        leg_offsets_mm=offsets,
+        sensor_rotation=S,
+    )
+
+
+def details_path(path: str | Path) -> Path:
+    """``measured.csv`` -> ``measured.details.csv``."""
+    path = Path(path)
+    return path.with_name(path.stem + ".details.csv")
+
+
+def write_measurement(meas: Measurement, path: str | Path, *, command: str, config: dict[str, Any], seed: int) -> list[Path]:
+    """Write the log ``path``, the error budget ``<stem>.details.csv`` and ``<path>.run.json``.
+
+    Everything is computed before the first write; the log itself is written last.
+    """
+    from hexaload.io import write_csv
+    from hexaload.runs.metadata import sidecar_path, write_sidecar_info
+
+    path = Path(path)
+    for target in (path, details_path(path), sidecar_path(path)):
+        if target.absolute() == meas.plan.path.absolute():
+            raise ValueError(f"--out {path}: would overwrite the plan {meas.plan.path}")
+    log = meas.log_columns()
+    details = meas.detail_columns()
+    extra = {
+        "leg_offsets_mm": meas.leg_offsets_mm.tolist(),
+        "sensor_rotation": meas.sensor_rotation.tolist(),
+        "saturated_conditions": [int(k) for k in meas.plan.conditions.condition[meas.saturated]],
+    }
+    write_csv(details_path(path), details)
+    write_sidecar_info(path, command=command, config={**config, "drawn": extra}, seed=seed)
+    write_csv(path, log)
+    return [path, details_path(path), sidecar_path(path)]
+
+
+def mechanism_for_plan(plan: PlanFile, design=None, rig=None):
+    """The mechanism a plan was made for: ``design``/``rig`` if given, else its side-car metadata.
+
+    Returns ``(mechanism, design vector, rig, source)``; ValueError when neither is available.
+    """
+    from hexaload.runs.metadata import sidecar_path
+    from hexaload.model import Design, Rig, mechanism
+
+    cfg = (plan.metadata or {}).get("config", {}) if isinstance(plan.metadata, dict) else {}
+    source = "given"
+    if design is None:
+        vec = cfg.get("design_vector")
+        if vec is None:
+            raise ValueError(
+                f"{plan.path}: no design given and no metadata {sidecar_path(plan.path)} with one; "
+                "give --design (and --rig) as used for 'campaign plan'"
+            )
+        design = Design.from_array(vec)
+        source = f"metadata {sidecar_path(plan.path)}"
+    if rig is None:
+        rig_data = cfg.get("rig")
+        rig = Rig.from_mapping(rig_data, source=str(sidecar_path(plan.path))) if isinstance(rig_data, dict) else Rig()
+    d = design if isinstance(design, Design) else Design.from_array(design)
+    return mechanism(d, rig), d.to_array(), rig, source

@@ -1,1 +1,0 @@
-"""hexaload.experiment layer."""

@@ -1,0 +1,171 @@
+"""Mechanism optimisation run folders: a scheme's η on a mechanism problem, written and read.
+
+:func:`run_scheme` is what ``hexaload optimize`` calls; it wires :mod:`hexaload.optimisation.schemes`,
+:mod:`hexaload.optimisation.problem` and :func:`hexaload.runs.nsga2.run_nsga2` together and
+records the choices in ``run.json`` (``config.extra``), where :func:`read_run_front` (used by
+``hexaload compare-schemes`` and ``hexaload select``) finds them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexaload.model.design import Rig
+from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
+from hexaload.optimisation.nsga2 import GenerationReport, RunResult
+from hexaload.optimisation.problem import MechanismProblem
+from hexaload.optimisation.schemes import SCHEME_LABELS, Scheme
+from hexaload.runs.fronts import read_front
+from hexaload.runs.metadata import read_run_info
+from hexaload.runs.nsga2 import run_nsga2
+from hexaload.validation import check_type
+
+__all__ = ["RUN_KIND", "RunFront", "read_run_front", "run_scheme"]
+
+#: ``config.extra.kind`` of a run folder written by :func:`run_scheme`.
+RUN_KIND = "hexaload.mechanism-optimisation"
+
+
+def run_scheme(
+    problem: MechanismProblem,
+    scheme: Scheme,
+    out_dir: str | Path,
+    *,
+    seed: int,
+    pop_size: int = 200,
+    n_gen: int = 100,
+    rig: Rig | None = None,
+    resume: bool = False,
+    callback: Callable[[GenerationReport], None] | None = None,
+    show_progress: bool = True,
+    command: str = "optimize",
+) -> RunResult:
+    """NSGA-II on ``problem`` with the scheme's per-gene η for SBX and PM.
+
+    Parameters
+    ----------
+    problem : MechanismProblem
+        :class:`SurrogateProblem` or :class:`FullModelProblem`.
+    scheme : Scheme
+    out_dir : path
+        The run folder (see :func:`run_nsga2`).
+    seed, pop_size, n_gen, resume, callback, show_progress, command
+        As :func:`run_nsga2` (paper: 200 × 100; ``p_c = 0.9``, ``p_m = 1/5``).
+    rig : Rig, optional
+        The rig the designs are for, recorded for the full-model verification of
+        ``hexaload select`` (for a surrogate run: the rig the surrogate is meant to stand
+        for). Default ``Rig()``; a full-model problem's own rig takes precedence.
+
+    Returns
+    -------
+    RunResult
+    """
+    check_type(problem, "problem", MechanismProblem, "a hexaload MechanismProblem")
+    check_type(scheme, "scheme", Scheme, "a Scheme")
+    the_rig = getattr(problem, "rig", None) or (Rig() if rig is None else rig)
+    extra: dict[str, Any] = {
+        "kind": RUN_KIND,
+        "scheme": scheme.name,
+        "scheme_label": scheme.label,
+        "eta": scheme.eta.tolist(),
+        "model": problem.source,
+        "wsi_min_deg": problem.wsi_min,
+        "rig": the_rig.model_dump(mode="json"),
+    }
+    return run_nsga2(
+        problem,
+        out_dir,
+        seed=seed,
+        pop_size=pop_size,
+        n_gen=n_gen,
+        eta_c=scheme.eta_c,
+        eta_m=scheme.eta_m,
+        resume=resume,
+        callback=callback,
+        show_progress=show_progress,
+        command=command,
+        extra_config=extra,
+    )
+
+
+@dataclass(frozen=True)
+class RunFront:
+    """The final front of one run folder.
+
+    Attributes
+    ----------
+    run_dir : pathlib.Path
+    scheme : str
+        Scheme name from ``run.json`` (``config.extra.scheme``), or ``"unknown"``.
+    label : str
+        Display label (the scheme's, with the folder name when two runs share a scheme).
+    model : str
+        ``surrogate`` or ``full`` (``"unknown"`` for a foreign run folder).
+    seed : int or None
+    X : numpy.ndarray, shape (n, 5)
+    objectives : numpy.ndarray, shape (n, 3)
+        WSI deg, GSI kN/µm, GLI in natural sign, as the run's model computed them.
+    individual : numpy.ndarray of int, shape (n,)
+        Index in the final population.
+    info : dict
+        ``run.json`` contents.
+    """
+
+    run_dir: Path
+    scheme: str
+    label: str
+    model: str
+    seed: int | None
+    X: np.ndarray
+    objectives: np.ndarray
+    individual: np.ndarray
+    info: dict[str, Any] = field(repr=False)
+
+
+def read_run_front(run_dir: str | Path) -> RunFront:
+    """Read ``front.csv`` and ``run.json`` of a finished ``hexaload optimize`` run folder.
+
+    Only feasible rows are kept (a front of a run without any feasible point is the single
+    least-infeasible member; such a run is refused).
+
+    Raises
+    ------
+    ValueError
+        Not a run folder, a run not finished (no ``front.csv``), other objectives or genes,
+        or no feasible point.
+    """
+    run_dir = Path(run_dir)
+    info = read_run_info(run_dir)
+    labels = info.get("config", {}).get("labels", {})
+    if labels.get("objectives") != list(OBJECTIVES) or labels.get("variables") != list(GENE_NAMES):
+        raise ValueError(
+            f"{run_dir}: not a mechanism optimisation run (objectives {labels.get('objectives')}, "
+            f"variables {labels.get('variables')}; expected {list(OBJECTIVES)} and {list(GENE_NAMES)})"
+        )
+    path = run_dir / "front.csv"
+    if not path.is_file():
+        raise ValueError(f"{run_dir}: no front.csv (the run has not finished; resume it: resume=True)")
+    table = read_front(path, GENE_NAMES, OBJECTIVES)
+    feasible = table.feasible
+    if not feasible.any():
+        raise ValueError(f"{path}: no feasible point in the final front (no design met the WSI constraint)")
+    extra = info.get("config", {}).get("extra") or {}
+    scheme = str(extra.get("scheme", "unknown"))
+    X = table.X[feasible]
+    F = table.objectives[feasible]
+    return RunFront(
+        run_dir=run_dir,
+        scheme=scheme,
+        label=SCHEME_LABELS.get(scheme, scheme),
+        model=str(extra.get("model", "unknown")),
+        seed=info.get("seed"),
+        X=X,
+        objectives=F,
+        individual=table.individual[feasible],
+        info=info,
+    )

@@ -1,0 +1,253 @@
+"""A resumable NSGA-II run folder: the in-memory :class:`~hexaload.optimisation.nsga2.NSGA2Run`
+with a recorder that checkpoints every generation.
+
+After every generation the run folder receives (all atomic writes, no pickle)::
+
+    run.json                         config, seed, versions (hexaload.runs.metadata)
+    generations.csv                  one row per generation (n_eval, feasibility, best values)
+    history/generation_0001.csv      the population of every generation (hexaload.runs.fronts)
+    checkpoint/population_0001.npz   the algorithm's population (raw pymoo arrays)
+    checkpoint/state.json            generation, n_eval, generator state, config fingerprint
+    front.csv                        the final non-dominated feasible set (at the end)
+
+A run interrupted at any point (an exception in a callback, in the problem, Ctrl-C, a killed
+process) is resumed with ``resume=True`` from the last complete checkpoint and reaches exactly
+the same result as an uninterrupted run (:meth:`NSGA2Run.restore`).
+
+Objective signs: pymoo minimises. A problem that maximises a quantity returns its negative in
+``F`` and declares ``objective_senses`` (``"max"``); every file in the run folder except the
+raw checkpoint reports such objectives with their natural sign.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+from pymoo.core.problem import Problem
+
+from hexaload.io import progress, read_numeric_csv, write_csv
+from hexaload.optimisation.labels import ProblemLabels
+from hexaload.optimisation.nsga2 import GenerationReport, NSGA2Run, RunResult
+from hexaload.optimisation.pareto import nondominated_feasible
+from hexaload.runs.checkpoint import Checkpoint, load_checkpoint, write_checkpoint
+from hexaload.runs.fronts import population_columns
+from hexaload.runs.metadata import note_resume, write_run_info
+from hexaload.runs.settings import check_same_settings, normalise, problem_fingerprint
+from hexaload.validation import check_bool
+
+__all__ = ["RunRecorder", "run_nsga2"]
+
+
+def _history_columns(generation: int, labels: ProblemLabels, arrays: Mapping[str, np.ndarray], cv: np.ndarray):
+    n = len(cv)
+    cols = {"generation": [generation] * n,
+            **population_columns(labels, arrays["X"], arrays["F"], arrays["G"], arrays["H"], cv, np.arange(n))}
+    if "data.rank" in arrays:
+        rank = np.where(arrays["present.rank"], arrays["data.rank"], -1)
+    else:
+        rank = np.full(n, -1)
+    cols["rank"] = rank.astype(int)
+    return cols
+
+
+def _summary_row(generation: int, n_eval: int, labels: ProblemLabels, F: np.ndarray, cv: np.ndarray) -> dict[str, float]:
+    feas = cv <= 0.0
+    front = nondominated_feasible(F, cv)
+    row = {
+        "generation": generation,
+        "n_eval": n_eval,
+        "n_feasible": int(feas.sum()),
+        "n_front": int(len(front)) if feas.any() else 0,
+        "min_cv": float(cv.min()) if len(cv) else math.nan,
+    }
+    obj = labels.report(F)
+    for j, (name, sense) in enumerate(zip(labels.objectives, labels.senses, strict=True)):
+        if feas.any():
+            vals = obj[feas, j]
+            row[f"best_{name}"] = float(vals.max() if sense == "max" else vals.min())
+        else:
+            row[f"best_{name}"] = math.nan
+    return row
+
+
+def _read_summary(run_dir: Path, generation: int, labels: ProblemLabels) -> list[dict[str, float]]:
+    names = ["generation", "n_eval", "n_feasible", "n_front", "min_cv", *(f"best_{o}" for o in labels.objectives)]
+    data = read_numeric_csv(run_dir / "generations.csv", names, allow_nan=True)
+    keep = data["generation"] <= generation
+    gens = data["generation"][keep]
+    if not np.array_equal(gens, np.arange(1, generation + 1)):
+        raise ValueError(
+            f"{run_dir / 'generations.csv'}: expected generations 1..{generation} before resuming, "
+            f"found {gens.astype(int).tolist()[:10]}{'...' if len(gens) > 10 else ''}"
+        )
+    ints = {"generation", "n_eval", "n_feasible", "n_front"}
+    return [{k: (int(data[k][i]) if k in ints else float(data[k][i])) for k in names} for i in np.flatnonzero(keep)]
+
+
+def _remove_orphans(run_dir: Path) -> None:
+    """Delete run files left by an earlier start that never reached its first checkpoint.
+
+    Only this module's own file names are touched (``history/generation_*.csv``,
+    ``generations.csv``, ``front.csv``, ``checkpoint/population_*.npz``).
+    """
+    patterns = ("history/generation_*.csv", "generations.csv", "front.csv", "checkpoint/population_*.npz")
+    for pattern in patterns:
+        for path in run_dir.glob(pattern):
+            path.unlink(missing_ok=True)
+
+
+class RunRecorder:
+    """The per-generation callback that writes a run folder (history, summary, checkpoint).
+
+    Parameters
+    ----------
+    run_dir : pathlib.Path
+    labels : ProblemLabels
+    config : dict
+        The run's settings (recorded in every checkpoint).
+    summary : list of dict
+        Rows of ``generations.csv`` already written (a resumed run).
+    """
+
+    def __init__(self, run_dir: Path, labels: ProblemLabels, config: dict[str, Any], summary: list[dict[str, float]]):
+        self.run_dir = Path(run_dir)
+        self.labels = labels
+        self.config = config
+        self.summary = summary
+
+    def __call__(self, report: GenerationReport) -> None:
+        state = report.state
+        gen, arrays = report.generation, state.arrays
+        write_csv(self.run_dir / "history" / f"generation_{gen:04d}.csv",
+                  _history_columns(gen, self.labels, arrays, report.CV))
+        self.summary.append(_summary_row(gen, report.n_eval, self.labels, arrays["F"], report.CV))
+        names = list(self.summary[0])
+        write_csv(self.run_dir / "generations.csv", {k: [r[k] for r in self.summary] for k in names})
+        write_checkpoint(self.run_dir, state, self.config, completed=report.last)
+
+    def finish(self, result: RunResult) -> None:
+        """Write ``front.csv`` of the final population."""
+        write_csv(self.run_dir / "front.csv",
+                  population_columns(self.labels, result.X, result.F, result.G, result.H, result.CV, result.front))
+
+
+def run_nsga2(
+    problem: Problem,
+    out_dir: str | Path,
+    *,
+    seed: int,
+    pop_size: int = 200,
+    n_gen: int = 100,
+    eta_c: ArrayLike = 20.0,
+    eta_m: ArrayLike = 20.0,
+    prob_crossover: float = 0.9,
+    prob_var_crossover: ArrayLike = 0.5,
+    prob_mutation: ArrayLike | None = None,
+    eliminate_duplicates: bool = True,
+    resume: bool = False,
+    callback: Callable[[GenerationReport], None] | None = None,
+    show_progress: bool = True,
+    labels: ProblemLabels | None = None,
+    command: str = "nsga2",
+    extra_config: Mapping[str, Any] | None = None,
+) -> RunResult:
+    """Run (or resume) NSGA-II on ``problem``, checkpointing every generation into ``out_dir``.
+
+    Parameters
+    ----------
+    problem : pymoo.core.problem.Problem
+        Any bounded problem; minimises ``F``, constraints ``G <= 0`` (and ``H = 0``).
+    out_dir : str or pathlib.Path
+        The run folder (created if needed).
+    seed, pop_size, n_gen, eta_c, eta_m, prob_crossover, prob_var_crossover, prob_mutation,
+    eliminate_duplicates, labels
+        As :class:`~hexaload.optimisation.nsga2.NSGA2Run`.
+    resume : bool
+        Continue the run checkpointed in ``out_dir``. Every setting must match the checkpoint
+        except ``n_gen``, which may be raised to extend a run (the result equals a run made with
+        the larger ``n_gen`` from the start). Without a checkpoint a new run starts. With
+        ``resume=False`` a folder that already holds a checkpoint is refused.
+    callback : callable, optional
+        ``callback(report: GenerationReport)`` after each generation has been checkpointed. An
+        exception in it stops the run; the folder can then be resumed from that generation.
+    show_progress : bool
+        Show a progress bar (stderr, only on a terminal).
+    command : str
+        Recorded in ``run.json``.
+    extra_config : mapping, optional
+        JSON-able settings of the caller (scheme, surrogate, ...), recorded in ``run.json`` and
+        part of the configuration a resume must match.
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    ValueError
+        Invalid settings, a problem without bounds, an existing run with ``resume=False``, a
+        checkpoint whose configuration differs, or ``n_gen`` below the checkpointed generation.
+    """
+    check_bool(resume, "resume")
+    run = NSGA2Run(
+        problem,
+        seed=seed,
+        pop_size=pop_size,
+        n_gen=n_gen,
+        eta_c=eta_c,
+        eta_m=eta_m,
+        prob_crossover=prob_crossover,
+        prob_var_crossover=prob_var_crossover,
+        prob_mutation=prob_mutation,
+        eliminate_duplicates=eliminate_duplicates,
+        labels=labels,
+    )
+    labels = run.labels
+    run_dir = Path(out_dir)
+    fingerprint = normalise(
+        {
+            **run.settings(),
+            "problem": problem_fingerprint(problem),
+            "labels": labels.to_dict(),
+            "extra": dict(extra_config) if extra_config is not None else None,
+        }
+    )
+
+    ck: Checkpoint | None = load_checkpoint(run_dir)
+    if ck is not None and not resume:
+        raise ValueError(
+            f"{run_dir} already holds a run checkpointed at generation {ck.generation}; "
+            "pass resume=True to continue it, or choose an empty folder"
+        )
+    if ck is not None:
+        check_same_settings(ck.config, fingerprint, what=f"cannot resume {run_dir}: the settings differ from the checkpoint")
+        run.restore(ck.algorithm_state())
+        summary = _read_summary(run_dir, ck.generation, labels)
+        note_resume(run_dir, at_generation=ck.generation, n_gen=run.n_gen)
+    else:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        _remove_orphans(run_dir)
+        write_run_info(run_dir, command=command, config={**fingerprint, "n_gen": run.n_gen}, seed=run.seed)
+        summary = []
+
+    recorder = RunRecorder(run_dir, labels, fingerprint, summary)
+    with progress("NSGA-II", total=run.n_gen, enabled=show_progress, completed=run.start) as bar:
+
+        def each_generation(report: GenerationReport) -> None:
+            recorder(report)
+            bar.advance(1)
+            if callback is not None:
+                callback(report)
+
+        result = run.run(each_generation)
+
+    if ck is not None and result.generation == ck.generation and not ck.completed:
+        write_checkpoint(run_dir, result.state, fingerprint, completed=True)
+    recorder.finish(result)
+    return dataclasses.replace(result, run_dir=run_dir)
