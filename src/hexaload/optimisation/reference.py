@@ -58,7 +58,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pymoo.algorithms.moo.moead import MOEAD
 from pymoo.algorithms.moo.nsga3 import NSGA3
-from pymoo.algorithms.moo.spea2 import SPEA2, SPEA2Survival
+from pymoo.algorithms.moo.spea2 import SPEA2
 from pymoo.core.algorithm import Algorithm
 from pymoo.core.problem import Problem
 from pymoo.util.ref_dirs import get_reference_directions
@@ -271,10 +271,14 @@ def make_reference_optimiser(
         }
     )
     if name == "spea2":
+        from hexaload.optimisation._spea2 import FastSPEA2Survival
+
         # a fresh survival object: pymoo's default argument is one SPEA2Survival instance shared by
-        # every SPEA2, and its normalisation state would carry over from one run to the next
+        # every SPEA2, and its normalisation state would carry over from one run to the next.
+        # FastSPEA2Survival is pymoo's SPEA2Survival with an exact O(n)-per-removal archive
+        # truncation (same survivors in the same order, see hexaload.optimisation._spea2)
         alg = SPEA2(pop_size=pop_size, crossover=crossover, mutation=mutation, eliminate_duplicates=True,
-                    survival=SPEA2Survival(normalize=True))
+                    survival=FastSPEA2Survival(normalize=True))
         settings.update({"archive_size": pop_size, "survival": "SPEA2 (normalised distances)"})
         return alg, settings
     dirs, H = das_dennis_directions(n_obj, pop_size)
