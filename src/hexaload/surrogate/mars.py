@@ -34,7 +34,7 @@ from threadpoolctl import threadpool_limits
 
 from hexaload.io import atomic_write_text
 from hexaload.surrogate._mars_basis import (
-    basis_matrix,
+    BasisEvaluator,
     default_feature_names,
     earth_term_order,
     term_degree,
@@ -474,7 +474,12 @@ class MARS:
                 f"X must have {self.n_features_in_} columns (the inputs this MARS was fitted on: "
                 f"{', '.join(self.feature_names_)}); got {X.shape[1]}"
             )
-        return basis_matrix(X, self.dirs_, self.cuts_)
+        # the selected terms prepared once (BasisEvaluator, bit-identical to basis_matrix) and kept
+        # while dirs_/cuts_ are the same arrays: predict is called row by row by MOEA/D
+        evaluator = self.__dict__.get("_basis_evaluator")
+        if evaluator is None or evaluator.dirs is not self.dirs_ or evaluator.cuts is not self.cuts_:
+            evaluator = self._basis_evaluator = BasisEvaluator(self.dirs_, self.cuts_)
+        return evaluator(X)
 
     def predict(self, X: Any) -> np.ndarray:
         """Predicted response.
