@@ -122,6 +122,11 @@ def fit_surrogates(n: int, folder: Path):
     return SurrogateSet.load(folder)  # as the commands use it: loaded from JSON
 
 
+def _median_seconds(fn, number: int = 200, repeat: int = 7) -> float:
+    """Median over ``repeat`` timings of one call of ``fn`` (each the mean of ``number`` calls)."""
+    return statistics.median(timeit.repeat(fn, number=number, repeat=repeat)) / number
+
+
 def basis_micro(surrogates) -> None:
     """Median time of one basis evaluation, old loop and new evaluator, on 1 and 200 rows."""
     from hexaload.model.design import GENE_BOUNDS
@@ -135,9 +140,8 @@ def basis_micro(surrogates) -> None:
         for m in surrogates.models.values():
             ev = BasisEvaluator(m.dirs_, m.cuts_)
             assert np.array_equal(ev(X), loop_basis_matrix(X, m.dirs_, m.cuts_))
-            old.append(statistics.median(timeit.repeat(lambda: loop_basis_matrix(X, m.dirs_, m.cuts_),
-                                                       number=200, repeat=7)) / 200)  # fmt: skip
-            new.append(statistics.median(timeit.repeat(lambda: ev(X), number=200, repeat=7)) / 200)
+            old.append(_median_seconds(lambda X=X, m=m: loop_basis_matrix(X, m.dirs_, m.cuts_)))
+            new.append(_median_seconds(lambda X=X, ev=ev: ev(X)))
         terms = ", ".join(str(m.n_terms_) for m in surrogates.models.values())
         print(
             f"basis of {n} row(s), models with {terms} terms: loop {1e6 * statistics.mean(old):.1f} us, "
