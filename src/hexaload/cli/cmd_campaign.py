@@ -1,4 +1,4 @@
-"""``hexaload campaign plan|simulate|analyze``: the loaded-pose test campaign (SPEC §10)."""
+"""``hexaload campaign plan|simulate|analyze|extract|limits|correct``: the loaded-pose test campaign (SPEC §10)."""
 
 from __future__ import annotations
 
@@ -74,12 +74,23 @@ def register(app: typer.Typer) -> None:
         force_rel_sigma: float | None = typer.Option(None, "--force-rel-sigma", help="Relative force-control error sigma (default 5e-4)."),
         sensor_sigma: float | None = typer.Option(None, "--sensor-sigma", help="Force-sensor noise per axis, N (default 2)."),
         sensor_misalignment: float | None = typer.Option(None, "--sensor-misalignment", help="Sensor mounting misalignment, deg (default 0)."),
+        misalignment_axis: str | None = typer.Option(None, "--misalignment-axis", help="Fixed axis x,y,z of the misalignment (default: drawn from the seed)."),
+        leg_offsets: str | None = typer.Option(None, "--leg-offsets", help="Fixed zero-point error per actuator, mm: one number or six, comma-separated (default 0)."),
         clamp: bool | None = typer.Option(None, "--clamp-stroke/--no-clamp-stroke", help="Stop legs at the stroke ends (default yes)."),
+        timeseries: Path | None = typer.Option(None, "--timeseries", help="Also write the controller/DAQ time series (.csv, .tsv, .tdms, .h5) and its channel map <stem>.channels.toml."),
+        sample_rate: float | None = typer.Option(None, "--sample-rate", help="Time series: samples per second (default 500)."),
+        hold_s: float | None = typer.Option(None, "--hold", help="Time series: hold length, s (default 3)."),
+        ramp_s: float | None = typer.Option(None, "--ramp", help="Time series: ramp length, s (default 1)."),
+        sample_noise: float | None = typer.Option(None, "--sample-noise", help="Time series: force noise per axis and sample, N (default 2)."),
+        sensor_frame: str | None = typer.Option(None, "--sensor-frame", help="Time series: frame of the force channels, base or platform (default base)."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Virtual bench: predict the rig's log for a plan from the model and an error model."""
         import numpy as np
 
+        from hexaload.campaign.correction import is_corrected_plan
+        from hexaload.campaign.plan_poses import read_plan_poses
+        from hexaload.experiment._output import parse_float_list
         from hexaload.experiment.bench import load_bench, mechanism_for_plan, simulate, write_measurement
         from hexaload.experiment.campaign import read_plan
         from hexaload.model import parse_design
@@ -95,20 +106,35 @@ def register(app: typer.Typer) -> None:
             force_control_rel_sigma=force_rel_sigma,
             sensor_noise_sigma_N=sensor_sigma,
             sensor_misalignment_deg=sensor_misalignment,
+            sensor_misalignment_axis=parse_float_list(misalignment_axis, "--misalignment-axis") if misalignment_axis is not None else None,
+            leg_offsets_mm=_one_or_six(leg_offsets, "--leg-offsets"),
             clamp_to_stroke=clamp,
         )
+        ts_settings = None
+        if timeseries is not None:
+            from hexaload.campaign.bench_log import load_timeseries_settings
+
+            ts_settings = load_timeseries_settings(
+                config, sample_rate_hz=sample_rate, hold_s=hold_s, ramp_s=ramp_s, sample_noise_sigma_N=sample_noise, sensor_frame=sensor_frame
+            )
         plan_file = read_plan(plan)
         mech, dvec, rig_obj, source = mechanism_for_plan(
             plan_file, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None
         )
-        meas = simulate(mech, plan_file, bench, np.random.default_rng(seed), show_progress=not quiet)
-        cfg = {"plan": str(plan), "design_vector": dvec.tolist(), "design_source": source, "rig": rig_obj, "bench": bench}
+        commanded = read_plan_poses(plan) if is_corrected_plan(plan) else None
+        rng = np.random.default_rng(seed)
+        meas = simulate(mech, plan_file, bench, rng, show_progress=not quiet, commanded=commanded)
+        cfg = {"plan": str(plan), "design_vector": dvec.tolist(), "design_source": source, "rig": rig_obj, "bench": bench,
+               "commanded_poses": "plan columns (corrected plan)" if commanded is not None else "loading-sphere poses of the directions"}
+        if timeseries is not None:
+            _write_bench_timeseries(timeseries, meas, ts_settings, rng, plan, out, {**cfg, "timeseries": ts_settings}, seed)
         write_measurement(meas, out, command="campaign simulate", config=cfg, seed=seed)
         sat = int(meas.saturated.sum())
         typer.echo(
             f"{len(plan_file.conditions)} conditions simulated (seed {seed})"
             + (f", {sat} with legs stopped at the stroke end" if sat else "")
             + f"; written to {out}"
+            + (f" and {timeseries}" if timeseries is not None else "")
         )
 
     @camp.command("analyze")
@@ -138,4 +164,131 @@ def register(app: typer.Typer) -> None:
             f"(paper: 9.35 / 63.42 N, 0.175 / 1.15 deg); written to {out}"
         )
 
+    @camp.command("extract")
+    def extract_cmd(
+        timeseries: Path = typer.Option(..., "--timeseries", help="Controller/DAQ time series: .csv/.tsv (optional units row), .tdms, .h5."),
+        channels: Path = typer.Option(..., "--channels", help="Channel map TOML (docs/campaign.md §6)."),
+        plan: Path = typer.Option(..., "--plan", help="The plan the log was recorded with."),
+        out: Path = typer.Option(..., "--out", help="Per-condition log CSV for 'campaign analyze' (plus <stem>.holds.csv and <out>.run.json)."),
+        design: str | None = typer.Option(None, "--design", help="Design of the plan, for pose = measured (default: the plan's metadata)."),
+        rig: Path | None = RIG_OPTION,
+        skip_bad: bool = typer.Option(False, "--skip-bad", help="Leave conditions with a missing, short, unsteady or NaN hold out (listed) instead of refusing."),
+        quiet: bool = QUIET_OPTION,
+    ) -> None:
+        """Steady per-condition force vectors from a time-series log: holds, settling, frame."""
+        from hexaload.campaign.channel_map import load_channel_map
+        from hexaload.campaign.extraction import extract, holds_path, write_extraction
+        from hexaload.experiment.bench import mechanism_for_plan
+        from hexaload.experiment.campaign import read_plan
+        from hexaload.model import parse_design
+
+        cmap = load_channel_map(channels)
+        plan_file = read_plan(plan)
+        mech = None
+        if cmap.frame.sensor == "platform" and cmap.frame.pose == "measured":
+            mech = mechanism_for_plan(plan_file, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None)[0]
+        ex = extract(timeseries, cmap, plan_file, mech=mech, show_progress=not quiet)
+        cfg = {"timeseries_file": str(timeseries), "channels_file": str(channels), "plan": str(plan), "design": design}
+        write_extraction(ex, out, command="campaign extract", config=cfg, skip_bad=skip_bad)
+        n = ex.counts()
+        typer.echo(
+            f"{n['ok']} of {n['conditions']} conditions extracted from {ex.scan.n_samples} samples ({ex.scan.method}; "
+            f"frame: {ex.rotation})" + (f"; {len(ex.problems)} left out, listed in {holds_path(out)}" if ex.problems else "") + f"; written to {out}"
+        )
+        for prob in ex.problems[:20]:
+            typer.echo(f"  left out: {prob}", err=True)
+
+    @camp.command("limits")
+    def limits_cmd(
+        plan: Path = typer.Option(..., "--plan", help="Plan CSV (from 'campaign plan' or 'campaign correct')."),
+        out: Path = typer.Option(..., "--out", help="Output folder (limits.csv, limits.md, run.json)."),
+        design: str | None = typer.Option(None, "--design", help="Design of the plan (default: the plan's metadata)."),
+        rig: Path | None = RIG_OPTION,
+        rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N (default: the plan's, if any)."),
+    ) -> None:
+        """The controller's limit sheet: stroke, force rating, U- and S-joint angles per actuator."""
+        from hexaload.campaign.limits import limit_sheet, write_limit_sheet
+        from hexaload.campaign.plan_poses import read_plan_poses
+        from hexaload.experiment.bench import mechanism_for_plan
+        from hexaload.experiment.campaign import read_plan
+        from hexaload.model import parse_design
+
+        plan_file = read_plan(plan)
+        mech, dvec, rig_obj, source = mechanism_for_plan(
+            plan_file, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None
+        )
+        if rating is None:
+            rating = ((plan_file.metadata or {}).get("config", {}).get("matrix") or {}).get("rating_N")
+        p, R = read_plan_poses(plan)
+        sheet = limit_sheet(mech, plan_file, p, R, rating_N=rating)
+        write_limit_sheet(sheet, out, command="campaign limits", config={"plan": str(plan), "design_vector": dvec.tolist(), "design_source": source, "rig": rig_obj, "rating_N": rating})
+        b = sheet.binding()
+        exceeded = sum(1 for r in sheet.rows() if r["status"] == "EXCEEDED")
+        typer.echo(
+            f"smallest margin: actuator {b['actuator']} {b['quantity']} {b['margin']:.4g} {b['unit']} ({b['margin_pct']:.3g} %) at condition "
+            f"{b['at_condition']}; {exceeded} limit(s) exceeded; written to {out}"
+        )
+
+    @camp.command("correct")
+    def correct_cmd(
+        plan: Path = typer.Option(..., "--plan", help="The plan the measured pass was run with."),
+        measured: Path = typer.Option(..., "--measured", help="Its per-condition log (simulate or extract)."),
+        out: Path = typer.Option(..., "--out", help="Corrected plan CSV for the next pass (plus <out>.run.json)."),
+        design: str | None = typer.Option(None, "--design", help="Design of the plan (default: the plan's metadata)."),
+        rig: Path | None = RIG_OPTION,
+        group: str = typer.Option("direction", "--group", help="Rows pooled into one correction: direction (all forces and passes of a pose) or condition."),
+        max_correction: float = typer.Option(2.0, "--max-correction", help="Larger corrections are flagged and not applied, deg."),
+        rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N, for the over_rating flag (default: the plan's)."),
+    ) -> None:
+        """Next pass's plan with the commanded poses corrected for the measured systematic direction error."""
+        from hexaload.campaign.correction import correct_plan, write_corrected_plan
+        from hexaload.experiment.bench import mechanism_for_plan
+        from hexaload.experiment.campaign import read_plan
+        from hexaload.model import parse_design
+
+        plan_file = read_plan(plan)
+        mech, dvec, rig_obj, source = mechanism_for_plan(
+            plan_file, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None
+        )
+        cfg0 = (plan_file.metadata or {}).get("config", {})
+        if rating is None:
+            rating = (cfg0.get("matrix") or {}).get("rating_N")
+        corr = correct_plan(plan_file, measured, mech, group=group, max_correction_deg=max_correction, rating_N=rating)
+        cfg = {"plan": str(plan), "measured": str(measured), "design": cfg0.get("design", design), "design_vector": dvec.tolist(), "design_source": source, "rig": rig_obj,
+               "matrix": cfg0.get("matrix")}
+        write_corrected_plan(corr, out, command="campaign correct", config=cfg)
+        n = corr.counts()
+        typer.echo(
+            f"{n['ok']} of {n['conditions']} poses corrected (largest {float(max(corr.correction_deg)):.3g} deg); "
+            f"{n['no-data']} without data, {n['too-large']} too large (kept), {n['infeasible']} infeasible (flagged); written to {out}"
+        )
+
     app.add_typer(camp, name="campaign")
+
+
+def _one_or_six(text: str | None, name: str):
+    """``"0.3"`` -> 0.3, ``"0.3,0,0,0,0,0"`` -> six values; ValueError naming the option."""
+    if text is None:
+        return None
+    from hexaload.experiment._output import parse_float_list
+
+    vals = parse_float_list(text, name)
+    if len(vals) not in (1, 6):
+        raise ValueError(f"{name}: give one number or six (one per actuator), got {len(vals)}")
+    return vals[0] if len(vals) == 1 else vals
+
+
+def _write_bench_timeseries(path: Path, meas, settings, rng, plan: Path, out: Path, cfg: dict, seed: int) -> None:
+    """The bench's time series, its channel map and metadata (all before the log itself)."""
+    from hexaload.campaign.bench_log import build_timeline, channel_map_path, channel_map_text, write_timeseries
+    from hexaload.io import atomic_write_text, sidecar_path, write_sidecar_info
+
+    for target in (path, channel_map_path(path), sidecar_path(path)):
+        if target.absolute() in (Path(plan).absolute(), Path(out).absolute()):
+            raise ValueError(f"--timeseries {path}: would overwrite {target}")
+    tl = build_timeline(meas, settings)
+    text = channel_map_text(settings, pose="measured" if settings.leg_channels else "commanded")
+    write_timeseries(path, meas, settings, rng, timeline=tl)
+    holds = [[int(c), float(a), float(b)] for c, a, b in zip(meas.plan.conditions.condition, tl.hold_start, tl.hold_end, strict=True)]
+    write_sidecar_info(path, command="campaign simulate --timeseries", config={**cfg, "holds_condition_start_end_s": holds}, seed=seed)
+    atomic_write_text(channel_map_path(path), text)

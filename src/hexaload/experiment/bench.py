@@ -18,7 +18,14 @@ Per condition (vectorised over all conditions):
    One linear step: the change of ``W`` with the deflection is second order and neglected.
 5. **Force sensor.** The tri-axial sensor reads ``S (F n_t) + w``: ``S`` a fixed mounting
    misalignment (rotation by ``sensor_misalignment_deg`` about a random axis, drawn once per
-   campaign), ``w`` white noise per axis and condition.
+   campaign, or about ``sensor_misalignment_axis`` when given), ``w`` white noise per axis and
+   condition.
+
+Fixed per-leg offsets ``leg_offsets_mm`` (deterministic, the same for every seed) add to the
+drawn zero-point errors ``o``: they model a known systematic error of the rig, the same in every
+campaign, e.g. to test ``hexaload campaign correct``. A plan whose commanded poses are not the
+loading-sphere poses of its directions (a corrected plan) is simulated from its own poses:
+pass ``commanded=(p, R)``.
 
 Randomness comes only from the ``numpy.random.Generator`` passed in (built from the seed with
 ``numpy.random.default_rng(seed)`` by the callers). All standard-normal draws are taken
@@ -111,6 +118,12 @@ class BenchSettings(BaseModel):
     sensor_misalignment_deg : float
         Fixed mounting misalignment of the sensor (angle of a rotation about a random axis,
         drawn once per campaign) [0 deg].
+    sensor_misalignment_axis : three floats or None
+        Axis of the misalignment rotation (base frame, normalised) [None: drawn once per
+        campaign from the seed]. Fixed, the misalignment is the same for every seed.
+    leg_offsets_mm : float or six floats
+        Fixed zero-point error per actuator, mm, added to the drawn ones (the same for every
+        seed) [0 mm].
     clamp_to_stroke : bool
         Stop legs at the stroke ends [true]; false lets set-points outside the stroke through.
     """
@@ -125,6 +138,8 @@ class BenchSettings(BaseModel):
     force_control_rel_sigma: float = 5e-4
     sensor_noise_sigma_N: float = 2.0
     sensor_misalignment_deg: float = 0.0
+    sensor_misalignment_axis: list[float] | None = None
+    leg_offsets_mm: float | list[float] = 0.0
     clamp_to_stroke: bool = True
 
     @field_validator("leg_offset_sigma_mm", "leg_noise_sigma_mm", mode="before")
@@ -136,6 +151,30 @@ class BenchSettings(BaseModel):
             if isinstance(exc, ValueError) and info.field_name in str(exc):
                 raise
             raise ValueError(f"{info.field_name} must be a number or six numbers (mm), got {v!r}") from None
+
+    @field_validator("sensor_misalignment_axis")
+    @classmethod
+    def _axis(cls, v: list[float] | None) -> list[float] | None:
+        if v is None:
+            return v
+        if len(v) != 3 or not all(math.isfinite(x) for x in v) or not math.hypot(*v) > 0:
+            raise ValueError(f"sensor_misalignment_axis must be three finite numbers, not all zero, got {v!r}")
+        return [float(x) for x in v]
+
+    @field_validator("leg_offsets_mm", mode="before")
+    @classmethod
+    def _fixed_offsets(cls, v: Any) -> Any:
+        vals = list(v) if isinstance(v, list | tuple) else [v]
+        if len(vals) not in (1, 6):
+            raise ValueError(f"leg_offsets_mm must be one number or six (one per actuator), got {len(vals)} values")
+        try:
+            vals = [float(x) for x in vals]
+        except (TypeError, ValueError):
+            raise ValueError(f"leg_offsets_mm must be a number or six numbers (mm), got {v!r}") from None
+        for x in vals:
+            if not (math.isfinite(x) and -100.0 <= x <= 100.0):
+                raise ValueError(f"leg_offsets_mm must lie in [-100, 100] mm, got {x!r}")
+        return vals if isinstance(v, list | tuple) else vals[0]
 
     @field_validator("compliance_factor", "force_control_sigma_N", "sensor_noise_sigma_N", "force_control_rel_sigma", "sensor_misalignment_deg")
     @classmethod
@@ -163,6 +202,7 @@ class BenchSettings(BaseModel):
             force_control_rel_sigma=0.0,
             sensor_noise_sigma_N=0.0,
             sensor_misalignment_deg=0.0,
+            leg_offsets_mm=0.0,
         )
 
     def leg_sigmas(self) -> tuple[np.ndarray, np.ndarray]:
@@ -187,10 +227,12 @@ def load_bench(config: str | Path | None = None, *, ideal: bool = False, **overr
     return build_model(BenchSettings, base, source)
 
 
-def check_plan_matches(mech: Mechanism, plan: PlanFile, *, tol_mm: float = 1e-6) -> None:
+def check_plan_matches(mech: Mechanism, plan: PlanFile, *, tol_mm: float = 1e-6, commanded=None) -> None:
     """Raise a ValueError unless the plan's directions and set-points are those of ``mech``.
 
     Guards against simulating a plan with another design or rig than it was made for.
+    ``commanded`` = ``(p (N, 3), R (N, 3, 3))``: the plan's own commanded poses (a corrected
+    plan); the set-points are then checked against their inverse kinematics.
     """
     c = plan.conditions
     p, R = commanded_pose(mech, c.phi_deg, c.psi_deg)
@@ -201,6 +243,8 @@ def check_plan_matches(mech: Mechanism, plan: PlanFile, *, tol_mm: float = 1e-6)
             f"{plan.path}, line {i + 2}: commanded direction (nx, ny, nz) does not match phi_deg/psi_deg "
             f"(difference {dn[i]:.3g})"
         )
+    if commanded is not None:
+        p, R = _commanded_arrays(commanded, len(c))
     dl = np.max(np.abs(leg_lengths(mech, p, R) - plan.setpoints), axis=-1)
     off = np.flatnonzero(dl > tol_mm)
     if off.size:
@@ -277,6 +321,13 @@ class Measurement:
         return cols
 
 
+def _commanded_arrays(commanded, n: int) -> tuple[np.ndarray, np.ndarray]:
+    p, R = (np.asarray(a, dtype=float) for a in commanded)
+    if p.shape != (n, 3) or R.shape != (n, 3, 3):
+        raise ValueError(f"commanded must be (p, R) of shapes ({n}, 3), ({n}, 3, 3), got {p.shape}, {R.shape}")
+    return p, R
+
+
 def angle_deg(a, b) -> np.ndarray:
     """Angle between vectors (..., 3), deg, by atan2(|a x b|, a . b) (accurate near 0)."""
     a = np.asarray(a, dtype=float)
@@ -291,8 +342,13 @@ def simulate(
     rng: np.random.Generator,
     *,
     show_progress: bool = False,
+    commanded=None,
 ) -> Measurement:
     """Simulate the campaign of ``plan`` on ``mech`` (see the module docstring).
+
+    ``commanded`` = ``(p (N, 3), R (N, 3, 3))`` gives the plan's own commanded poses (a
+    corrected plan, :mod:`hexaload.campaign.correction`); default: the loading-sphere poses of
+    the plan's directions.
 
     Raises
     ------
@@ -303,7 +359,7 @@ def simulate(
 
     if not isinstance(rng, np.random.Generator):
         raise TypeError("rng must be a numpy.random.Generator (numpy.random.default_rng(seed))")
-    check_plan_matches(mech, plan)
+    check_plan_matches(mech, plan, commanded=commanded)
     c = plan.conditions
     N = len(c)
     # --- random draws, fixed order (see module docstring) ---
@@ -315,7 +371,7 @@ def simulate(
     z_sensor = rng.standard_normal((N, 3))
 
     s_off, s_noise = bench.leg_sigmas()
-    offsets = s_off * z_offset
+    offsets = s_off * z_offset + np.broadcast_to(np.asarray(bench.leg_offsets_mm, dtype=float), (6,))
     lengths = plan.setpoints + offsets + s_noise * z_legs
     lmin, lmax = float(mech.l_min), float(mech.l_max)
     saturated = np.zeros(N, dtype=bool)
@@ -324,7 +380,10 @@ def simulate(
         saturated = (clamped != lengths).any(axis=-1)
         lengths = clamped
 
-    p_cmd, R_cmd = commanded_pose(mech, c.phi_deg, c.psi_deg)
+    if commanded is None:
+        p_cmd, R_cmd = commanded_pose(mech, c.phi_deg, c.psi_deg)
+    else:
+        p_cmd, R_cmd = _commanded_arrays(commanded, N)
     position = np.empty((N, 3))
     rotation = np.empty((N, 3, 3))
     iters = np.zeros(N, dtype=int)
@@ -359,8 +418,9 @@ def simulate(
         rod_axis = np.einsum("nij,nj->ni", rotation_from_axis_angle(deflection[:, 3:]), axis)
 
     if bench.sensor_misalignment_deg > 0:
-        norm = np.linalg.norm(z_axis)
-        u = z_axis / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
+        ax = z_axis if bench.sensor_misalignment_axis is None else np.asarray(bench.sensor_misalignment_axis, dtype=float)
+        norm = np.linalg.norm(ax)
+        u = ax / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
         S = rotation_from_axis_angle(np.deg2rad(bench.sensor_misalignment_deg) * u)
     else:
         S = np.eye(3)
