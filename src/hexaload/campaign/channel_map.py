@@ -93,7 +93,7 @@ class Channels(_Strict):
         if given and len(given) != 6:
             missing = [k for k in LEG_KEYS if k not in given]
             raise ValueError(f"channels: give all six leg channels l1..l6 or none; missing {', '.join(missing)}")
-        names = [(k, getattr(self, k)) for k in self.model_fields if getattr(self, k) is not None]
+        names = [(k, getattr(self, k)) for k in type(self).model_fields if getattr(self, k) is not None]
         seen: dict[str, str] = {}
         for k, v in names:
             if v in seen:
@@ -108,7 +108,7 @@ class Channels(_Strict):
 
     def used(self) -> dict[str, str]:
         """Key -> channel name of every channel given, in the order time, fx, fy, fz, step, l1..l6."""
-        return {k: getattr(self, k) for k in self.model_fields if getattr(self, k) is not None}
+        return {k: getattr(self, k) for k in type(self).model_fields if getattr(self, k) is not None}
 
 
 class Units(_Strict):
