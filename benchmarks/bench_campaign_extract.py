@@ -8,7 +8,7 @@ Run on purpose (not part of the tests)::
 The log is a virtual-bench campaign (SPEC §10 matrix, paper-optimum, seed 0) with 8 channels:
 t, Fx, Fy, Fz, step and three auxiliary channels, the sample rate chosen to give the number of
 samples asked for. Each extraction runs in a fresh process; the script prints its wall time and
-its peak resident memory (``ru_maxrss``), with and without the step channel (plateau search).
+the peak of numpy/Python allocations during a second extraction (tracemalloc) and the peak resident memory (``ru_maxrss``), with and without the step channel (plateau search).
 """
 
 from __future__ import annotations
@@ -24,16 +24,20 @@ import time
 from pathlib import Path
 
 CHILD = r"""
-import json, resource, sys, time
+import json, resource, sys, time, tracemalloc
 t0 = time.perf_counter()
 from hexaload.campaign.channel_map import load_channel_map
 from hexaload.campaign.extraction import extract
 from hexaload.experiment.campaign import read_plan
+rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 t1 = time.perf_counter()
 ex = extract(sys.argv[1], load_channel_map(sys.argv[2]), read_plan(sys.argv[3]))
 t2 = time.perf_counter()
+tracemalloc.start()
+extract(sys.argv[1], load_channel_map(sys.argv[2]), read_plan(sys.argv[3]))
+peak = tracemalloc.get_traced_memory()[1] / 2**20
 print(json.dumps({"import_s": t1 - t0, "extract_s": t2 - t1, "ok": int(ex.ok.sum()), "samples": ex.scan.n_samples,
-                  "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                  "maxrss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "rss_imports_MiB": rss0, "traced_peak_MiB": peak}))
 """
 
 
@@ -75,12 +79,9 @@ def main() -> None:
             size = path.stat().st_size / 2**20
             print(
                 f"{suffix:6s} step={'yes' if step else 'no ':3s} {r['samples']} samples x {8 if step else 7} channels, "
-                f"{size:7.1f} MiB: extract {r['extract_s']:.2f} s, peak RSS {r['maxrss_MiB']:.0f} MiB "
-                f"(imports {r['import_s']:.2f} s), {r['ok']} conditions ok; written in {tw:.1f} s"
+                f"{size:7.1f} MiB: extract {r['extract_s']:.2f} s, peak allocations {r['traced_peak_MiB']:.1f} MiB (tracemalloc), "
+                f"peak RSS {r['maxrss_MiB']:.0f} MiB ({r['rss_imports_MiB']:.0f} MiB after the imports), {r['ok']} conditions ok; written in {tw:.1f} s"
             )
-    # the memory baseline: the same process that only imports
-    out = subprocess.run([sys.executable, "-c", CHILD.split("t1 = time")[0] + "import resource; print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)"], capture_output=True, text=True, check=True)
-    print(f"baseline: peak RSS after the imports alone {float(out.stdout):.0f} MiB")
 
 
 if __name__ == "__main__":

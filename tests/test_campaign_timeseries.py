@@ -7,14 +7,20 @@ import json
 import numpy as np
 import pytest
 
-from hexaload.campaign.bench_log import TimeSeriesSettings, build_timeline, channel_map_text, timeseries_samples, write_timeseries
+from hexaload.campaign.bench_log import (
+    TimeSeriesSettings,
+    build_timeline,
+    channel_map_text,
+    timeseries_samples,
+    write_timeseries,
+)
 from hexaload.campaign.channel_map import load_channel_map
 from hexaload.campaign.extraction import extract, write_extraction
 from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.experiment.analysis import analyse, read_log
 from hexaload.experiment.bench import BenchSettings, load_bench, simulate, write_measurement
 from hexaload.experiment.campaign import build_plan, load_matrix, read_plan, write_plan
-from hexaload.model import Design, Rig, forward_kinematics, leg_lengths, mechanism
+from hexaload.model import Design, Rig, leg_lengths, mechanism
 from hexaload.model.rotations import rotation_from_axis_angle
 from tests.conftest import run_cli
 

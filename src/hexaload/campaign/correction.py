@@ -43,7 +43,7 @@ import numpy as np
 
 from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.experiment.analysis import read_log
-from hexaload.experiment.campaign import LEG_COLUMNS, FORCE_COLUMNS, PlanFile, read_plan
+from hexaload.experiment.campaign import FORCE_COLUMNS, LEG_COLUMNS, PlanFile, read_plan
 from hexaload.model import CONSTRAINTS, check_poses, jacobian, leg_forces, leg_lengths, loading_pose, rod_wrench
 from hexaload.model.rotations import direction_angles, rotation_from_axis_angle
 from hexaload.validation import check_option, check_real

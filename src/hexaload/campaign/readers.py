@@ -350,10 +350,10 @@ class Hdf5Reader(TimeSeriesReader):
             raise ValueError(f"{path}: not a readable HDF5 file ({exc})") from None
         self._ds = {}
         try:
+            names: list[str] = []
+            self._file.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
             for key, name in cmap.channels.used().items():
                 obj = self._file.get(name)
-                names: list[str] = []
-                self._file.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
                 if obj is None and "/" not in name:
                     hits = [n for n in names if n.rsplit("/", 1)[-1] == name]
                     if len(hits) > 1:
