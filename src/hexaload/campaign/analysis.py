@@ -88,7 +88,7 @@ def _refuse(path: Path, bad: list[BadRow]) -> ValueError:
     listed = "\n".join(f"  {path}, {b}" for b in bad[:MAX_LISTED])
     more = f"\n  ... and {len(bad) - MAX_LISTED} more" if len(bad) > MAX_LISTED else ""
     return ValueError(
-        f"{path}: {len(bad)} bad row(s); the file is refused (use --skip-bad to leave them out "
+        f"{path}: {len(bad)} bad row(s); the file is refused (pass skip_bad=True to leave them out "
         f"and list them):\n{listed}{more}"
     )
 

@@ -47,6 +47,8 @@ PARAMETER_FLAGS: dict[str, str] = {
     "ranking": "--ranking",
     "n_top": "--top",
     "skip_bad": "--skip-bad",
+    "design": "--design",
+    "rig": "--rig",
     "redo": "--redo",
     "normalisation": "--normalisation",
     "floor": "--floor",
