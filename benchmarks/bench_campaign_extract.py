@@ -49,8 +49,8 @@ def main() -> None:
 
     import numpy as np
 
-    from hexaload.campaign.bench_log import TimeSeriesSettings, build_timeline, channel_map_text, write_timeseries
     from hexaload.campaign.bench import BenchSettings, simulate
+    from hexaload.campaign.bench_log import TimeSeriesSettings, build_timeline, channel_map_text, write_timeseries
     from hexaload.campaign.plan import build_plan, read_plan, write_plan
     from hexaload.model import Design, Rig, mechanism
 

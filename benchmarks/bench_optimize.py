@@ -62,14 +62,14 @@ def part_b(pop: int, gen: int, jobs: int, seed: int, out: Path | None) -> float:
 
 
 def part_a(n: int, pop: int, gen: int, jobs: int, seed: int, out: Path | None) -> float:
+    from hexaload.model.vocabulary import OBJECTIVES
     from hexaload.optimisation.problem import SurrogateProblem
     from hexaload.optimisation.schemes import load_scheme
     from hexaload.runs.mechanism import run_scheme
-    from hexaload.surrogate.eta import write_eta_file
     from hexaload.runs.sampling import sample_designs
-    from hexaload.surrogate.sensitivity import ETA_KEYS, mars_importance, sensitivity_vectors
-    from hexaload.model.vocabulary import OBJECTIVES
     from hexaload.studies.fit import fit_surrogates, read_samples
+    from hexaload.surrogate.eta import write_eta_file
+    from hexaload.surrogate.sensitivity import ETA_KEYS, mars_importance, sensitivity_vectors
 
     with tempfile.TemporaryDirectory(prefix="bench_optimize_") as tmp:
         root = out if out is not None else Path(tmp)

@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from hexaload.surrogate import MARS
-from hexaload.studies.sensitivity import run_sensitivity
 from hexaload.model.vocabulary import OBJECTIVES
 from hexaload.studies.fit import read_samples, run_fit
+from hexaload.studies.sensitivity import run_sensitivity
+from hexaload.surrogate import MARS
 
 
 def main() -> int:

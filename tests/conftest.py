@@ -53,9 +53,9 @@ def small_surrogate_dir(tmp_path_factory):
     """A surrogate folder with eta.json, fitted on 150 full-model designs (a few seconds)."""
     from hexaload.model.design import GENE_NAMES
     from hexaload.model.evaluate import evaluate_designs
+    from hexaload.model.vocabulary import OBJECTIVES
     from hexaload.surrogate.eta import write_eta_file
     from hexaload.surrogate.mars import MARS
-    from hexaload.model.vocabulary import OBJECTIVES
     from hexaload.surrogate.surrogates import SurrogateSet
 
     folder = tmp_path_factory.mktemp("surrogate")

@@ -13,7 +13,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hexaload.campaign.analysis import analyse, moving_mean, read_log
-from hexaload.paper import CAMPAIGN_RESULTS as PAPER_RESULTS
 from hexaload.campaign.bench import LOG_COLUMNS, BenchSettings, load_bench, simulate, write_measurement
 from hexaload.campaign.plan import (
     CampaignMatrix,
@@ -37,6 +36,7 @@ from hexaload.model import (
     stiffness_matrix,
 )
 from hexaload.model.rotations import direction, rotation_from_axis_angle
+from hexaload.paper import CAMPAIGN_RESULTS as PAPER_RESULTS
 
 OPT = Design.from_name("paper-optimum")
 #: The SPEC §1 starting values of the rig, pinned so that the tests do not follow the calibrated

@@ -8,11 +8,11 @@ import json
 import numpy as np
 import pytest
 
-from hexaload.campaign.correction import correct_plan, error_vectors, is_corrected_plan, write_corrected_plan
-from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.campaign.analysis import analyse, read_log
 from hexaload.campaign.bench import load_bench, simulate, write_measurement
+from hexaload.campaign.correction import correct_plan, error_vectors, is_corrected_plan, write_corrected_plan
 from hexaload.campaign.plan import build_plan, read_plan, write_plan
+from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.model import Design, Rig, leg_lengths, mechanism
 from hexaload.model.rotations import rotation_from_axis_angle
 from tests.conftest import run_cli

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from hexaload.campaign.limits import limit_sheet
-from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.campaign.plan import build_plan, load_matrix, read_plan, write_plan
+from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.model import Design, Rig, check_poses, mechanism
 from tests.conftest import run_cli
 

@@ -7,6 +7,8 @@ import json
 import numpy as np
 import pytest
 
+from hexaload.campaign.analysis import analyse, read_log
+from hexaload.campaign.bench import BenchSettings, load_bench, simulate, write_measurement
 from hexaload.campaign.bench_log import (
     TimeSeriesSettings,
     build_timeline,
@@ -16,10 +18,8 @@ from hexaload.campaign.bench_log import (
 )
 from hexaload.campaign.channel_map import load_channel_map
 from hexaload.campaign.extraction import extract, write_extraction
-from hexaload.campaign.plan_poses import read_plan_poses
-from hexaload.campaign.analysis import analyse, read_log
-from hexaload.campaign.bench import BenchSettings, load_bench, simulate, write_measurement
 from hexaload.campaign.plan import build_plan, load_matrix, read_plan, write_plan
+from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.model import Design, Rig, leg_lengths, mechanism
 from hexaload.model.rotations import rotation_from_axis_angle
 from tests.conftest import run_cli

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from hexaload.optimisation.pareto import nondominated
 from hexaload.optimisation.indicators import (
     HV_REFERENCE,
     Normalisation,
@@ -19,6 +18,7 @@ from hexaload.optimisation.indicators import (
     spacing,
     to_minimisation,
 )
+from hexaload.optimisation.pareto import nondominated
 
 # --- Spacing (Schott) ---------------------------------------------------------------------------
 

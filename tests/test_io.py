@@ -17,8 +17,8 @@ from hexaload.io import (
     table_to_markdown,
     write_csv,
 )
-from hexaload.runs.metadata import read_run_info, write_run_info, write_sidecar_info
 from hexaload.parallel import map_tasks
+from hexaload.runs.metadata import read_run_info, write_run_info, write_sidecar_info
 
 
 def test_atomic_write_leaves_old_file_on_error(tmp_path):

@@ -11,6 +11,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hexaload.model import Design, Rig, jacobian, mechanism, wrench_from_leg_forces
+from hexaload.model.rotations import direction
 from hexaload.studies.posture import (
     adjusting_leg_forces,
     compare_posture,
@@ -18,8 +20,6 @@ from hexaload.studies.posture import (
     fixed_posture_wrench,
     grid_values,
 )
-from hexaload.model import Design, Rig, jacobian, mechanism, wrench_from_leg_forces
-from hexaload.model.rotations import direction
 
 DESIGNS = ["baseline", "paper-optimum"]
 #: The SPEC §1 starting values of the rig, pinned so that the tests do not follow the calibrated

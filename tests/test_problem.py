@@ -10,23 +10,23 @@ import numpy as np
 import pytest
 from scipy.stats import qmc
 
-from hexaload.runs.metadata import read_run_info
 from hexaload.model import GENE_BOUNDS, GENE_NAMES, Rig, compute_indices
 from hexaload.model.evaluate import evaluate_designs
+from hexaload.model.vocabulary import OBJECTIVES
 from hexaload.optimisation import nsga2 as runner
+from hexaload.optimisation.labels import problem_labels
 from hexaload.optimisation.problem import (
     CONSTRAINT_NAME,
     FullModelProblem,
     SurrogateProblem,
     make_problem,
 )
-from hexaload.optimisation.labels import problem_labels
-from hexaload.runs.fronts import read_history
 from hexaload.optimisation.schemes import DEFAULT_ETA, SCHEMES, load_scheme
+from hexaload.runs.fronts import read_history
 from hexaload.runs.mechanism import run_scheme
+from hexaload.runs.metadata import read_run_info
 from hexaload.surrogate import MARS
 from hexaload.surrogate.eta import write_eta_file
-from hexaload.model.vocabulary import OBJECTIVES
 from hexaload.surrogate.surrogates import SurrogateSet
 from tests.conftest import random_designs
 

@@ -12,6 +12,20 @@ from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
+from hexaload.optimisation.labels import ProblemLabels
+from hexaload.optimisation.mopso import (
+    MOPSO,
+    grid_cells,
+    mopso_mutation_probability,
+)
+from hexaload.optimisation.operators import VectorPM, VectorSBX
+from hexaload.optimisation.pareto import constraint_dominates, nondominated_feasible
+from hexaload.optimisation.reference import (
+    REFERENCE_OPTIMISERS,
+    das_dennis_directions,
+    make_reference_optimiser,
+    run_reference,
+)
 from hexaload.studies.optimisers import (
     DONE_FILE,
     METHODS,
@@ -19,20 +33,6 @@ from hexaload.studies.optimisers import (
     run_dir_for,
     run_optimiser_study,
 )
-from hexaload.optimisation.mopso import (
-    MOPSO,
-    grid_cells,
-    mopso_mutation_probability,
-)
-from hexaload.optimisation.pareto import constraint_dominates, nondominated_feasible
-from hexaload.optimisation.operators import VectorPM, VectorSBX
-from hexaload.optimisation.reference import (
-    REFERENCE_OPTIMISERS,
-    das_dennis_directions,
-    make_reference_optimiser,
-    run_reference,
-)
-from hexaload.optimisation.labels import ProblemLabels
 from tests.conftest import run_cli
 
 # ---------------------------------------------------------------------------------------------

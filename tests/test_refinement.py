@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from hexaload.model.evaluate import evaluate_designs
-from hexaload.studies.refinement import refine_surrogates
-from hexaload.optimisation.schemes import load_scheme
 from hexaload.model.vocabulary import OBJECTIVES
+from hexaload.optimisation.schemes import load_scheme
+from hexaload.studies.refinement import refine_surrogates
 from hexaload.surrogate.surrogates import SurrogateSet
 from tests.conftest import random_designs
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import json
+
 import pytest
 
-from hexaload.studies.reproduce import STAGES, ReproduceSettings, reproduce
 from hexaload.model import Rig
+from hexaload.studies.reproduce import STAGES, ReproduceSettings, reproduce
 
 
 @pytest.mark.slow

@@ -17,12 +17,12 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
-from hexaload.runs.metadata import read_run_info
 from hexaload.optimisation.labels import ProblemLabels, problem_labels
 from hexaload.optimisation.nsga2 import make_nsga2
 from hexaload.optimisation.pareto import nondominated_feasible
 from hexaload.runs.checkpoint import load_checkpoint
 from hexaload.runs.fronts import read_history
+from hexaload.runs.metadata import read_run_info
 from hexaload.runs.nsga2 import run_nsga2
 
 SMALL = {"pop_size": 16, "n_gen": 12, "show_progress": False}

@@ -9,21 +9,19 @@ import numpy as np
 import pytest
 
 from hexaload.io import read_numeric_csv, write_csv
-
-from hexaload.runs.metadata import write_run_info
 from hexaload.model import GENE_NAMES, Design, compute_indices
-from hexaload.paper import TABLE4 as PAPER_TABLE4
+from hexaload.model.vocabulary import OBJECTIVES
+from hexaload.optimisation.problem import FullModelProblem, SurrogateProblem
 from hexaload.optimisation.ranking import ideal_distance, ideal_nadir, rank_front
+from hexaload.optimisation.schemes import load_scheme
 from hexaload.optimisation.selection import improvements, select_index, validation_stats
 from hexaload.paper import IMPROVEMENTS_PCT as PAPER_IMPROVEMENTS
 from hexaload.paper import TABLE2 as PAPER_TABLE2
-from hexaload.runs.mechanism import read_run_front
+from hexaload.paper import TABLE4 as PAPER_TABLE4
+from hexaload.runs.mechanism import RUN_KIND, read_run_front, run_scheme
+from hexaload.runs.metadata import write_run_info
 from hexaload.studies.schemes import compare_schemes, load_and_compare, table2_rows
-from hexaload.optimisation.problem import FullModelProblem, SurrogateProblem
-from hexaload.optimisation.schemes import load_scheme
 from hexaload.studies.selection import select_design, table4_rows
-from hexaload.runs.mechanism import RUN_KIND, run_scheme
-from hexaload.model.vocabulary import OBJECTIVES
 from hexaload.surrogate.surrogates import SurrogateSet
 from tests.test_problem import run_cli, surrogate_dir  # noqa: F401  (fixture)
 

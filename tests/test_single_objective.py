@@ -10,8 +10,6 @@ import pytest
 from pymoo.core.problem import Problem
 
 import hexaload.optimisation.ga as so
-from hexaload.optimisation.operators import sbx
-from hexaload.optimisation.labels import problem_labels
 from hexaload.optimisation.ga import (
     SA_SBX_ALPHA,
     VARIANTS,
@@ -22,6 +20,8 @@ from hexaload.optimisation.ga import (
     sa_sbx_update,
     sbx_per_entry,
 )
+from hexaload.optimisation.labels import problem_labels
+from hexaload.optimisation.operators import sbx
 from hexaload.studies.single_objective import run_single_objective_study
 from tests.conftest import run_cli
 

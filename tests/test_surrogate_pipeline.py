@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from hexaload.model import GENE_NAMES
-from hexaload.surrogate.eta import read_eta_file
-from hexaload.runs.sampling import sample_designs
 from hexaload.model.vocabulary import OBJECTIVES
-from hexaload.surrogate.surrogates import SurrogateSet
+from hexaload.runs.sampling import sample_designs
 from hexaload.studies.fit import cross_validate, fold_indices, holdout_metrics, read_samples
+from hexaload.surrogate.eta import read_eta_file
+from hexaload.surrogate.surrogates import SurrogateSet
 
 
 def cli(*args, cwd, check=True):

@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
+from hexaload.model.vocabulary import OBJECTIVES
 from hexaload.surrogate import MARS
 from hexaload.surrogate.eta import eta_from_sensitivity, read_eta_file, write_eta_file
-from hexaload.model.vocabulary import OBJECTIVES
 from hexaload.surrogate.surrogates import SurrogateSet
 from tests.conftest import random_designs
 

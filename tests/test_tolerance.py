@@ -9,8 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from hexaload.studies.tolerance import perturbed_mechanism, tolerance_study
 from hexaload.model import Design, IndexSettings, Rig, compute_indices, leg_lengths, loading_pose, mechanism
+from hexaload.studies.tolerance import perturbed_mechanism, tolerance_study
 from tests.conftest import random_designs
 
 

@@ -480,8 +480,8 @@ def mechanism_for_plan(plan: PlanFile, design=None, rig=None):
 
     Returns ``(mechanism, design vector, rig, source)``; ValueError when neither is available.
     """
-    from hexaload.runs.metadata import sidecar_path
     from hexaload.model import Design, Rig, mechanism
+    from hexaload.runs.metadata import sidecar_path
 
     cfg = (plan.metadata or {}).get("config", {}) if isinstance(plan.metadata, dict) else {}
     source = "given"

@@ -41,9 +41,9 @@ from typing import Any
 
 import numpy as np
 
-from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.campaign.analysis import read_log
 from hexaload.campaign.plan import FORCE_COLUMNS, LEG_COLUMNS, PlanFile, read_plan
+from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.model import CONSTRAINTS, check_poses, jacobian, leg_forces, leg_lengths, loading_pose, rod_wrench
 from hexaload.model.rotations import direction_angles, rotation_from_axis_angle
 from hexaload.validation import check_option, check_real

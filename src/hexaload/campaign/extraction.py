@@ -31,12 +31,12 @@ from typing import Any
 
 import numpy as np
 
+from hexaload.campaign.bench import LOG_COLUMNS
 from hexaload.campaign.channel_map import ChannelMap
 from hexaload.campaign.holds import Hold, Problem, Scan, scan_holds
+from hexaload.campaign.plan import PlanFile
 from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.campaign.readers import open_timeseries
-from hexaload.campaign.bench import LOG_COLUMNS
-from hexaload.campaign.plan import PlanFile
 from hexaload.io import progress
 
 __all__ = ["HOLD_COLUMNS", "Extraction", "extract", "holds_path", "write_extraction"]

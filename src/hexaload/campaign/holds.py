@@ -30,8 +30,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hexaload.campaign.channel_map import ChannelMap
-from hexaload.campaign.readers import Chunk, TimeSeriesReader
 from hexaload.campaign.plan import Conditions
+from hexaload.campaign.readers import Chunk, TimeSeriesReader
 from hexaload.io import progress
 
 __all__ = ["DIRECTION_TOL_DEG", "LOOKAHEAD", "Hold", "Problem", "Scan", "scan_holds"]

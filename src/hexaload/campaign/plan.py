@@ -499,7 +499,6 @@ def read_plan(path: str | Path) -> PlanFile:
     import json
 
     from hexaload.io import read_numeric_csv
-
     from hexaload.runs.metadata import sidecar_path
 
     path = Path(path)

@@ -29,7 +29,13 @@ def register(app: typer.Typer) -> None:
         Writes samples.csv (every rig evaluated), best_rig.toml, ordering_rig.toml,
         report.md and run.json into OUT.
         """
-        from hexaload.studies.calibration import CalibrationSpace, calibrate, score_markdown, score_rig, write_calibration
+        from hexaload.studies.calibration import (
+            CalibrationSpace,
+            calibrate,
+            score_markdown,
+            score_rig,
+            write_calibration,
+        )
 
         if score:
             typer.echo(score_markdown(score_rig(load_rig(rig), refit_rigidity=False)))

@@ -31,8 +31,8 @@ def register(app: typer.Typer) -> None:
         rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N: flag larger leg forces."),
     ) -> None:
         """The test matrix with commanded poses, actuator set-points, leg forces and flags."""
-        from hexaload.cli.common import parse_float_list
         from hexaload.campaign.plan import build_plan, load_matrix, write_plan
+        from hexaload.cli.common import parse_float_list
         from hexaload.model import parse_design
 
         rig_obj = load_rig(rig)
@@ -176,9 +176,9 @@ def register(app: typer.Typer) -> None:
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Steady per-condition force vectors from a time-series log: holds, settling, frame."""
+        from hexaload.campaign.bench import mechanism_for_plan
         from hexaload.campaign.channel_map import load_channel_map
         from hexaload.campaign.extraction import extract, holds_path, write_extraction
-        from hexaload.campaign.bench import mechanism_for_plan
         from hexaload.campaign.plan import read_plan
         from hexaload.model import parse_design
 
@@ -207,10 +207,10 @@ def register(app: typer.Typer) -> None:
         rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N (default: the plan's, if any)."),
     ) -> None:
         """The controller's limit sheet: stroke, force rating, U- and S-joint angles per actuator."""
-        from hexaload.campaign.limits import limit_sheet, write_limit_sheet
-        from hexaload.campaign.plan_poses import read_plan_poses
         from hexaload.campaign.bench import mechanism_for_plan
+        from hexaload.campaign.limits import limit_sheet, write_limit_sheet
         from hexaload.campaign.plan import read_plan
+        from hexaload.campaign.plan_poses import read_plan_poses
         from hexaload.model import parse_design
 
         plan_file = read_plan(plan)
@@ -241,8 +241,8 @@ def register(app: typer.Typer) -> None:
         rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N, for the over_rating flag (default: the plan's)."),
     ) -> None:
         """Next pass's plan with the commanded poses corrected for the measured systematic direction error."""
-        from hexaload.campaign.correction import correct_plan, write_corrected_plan
         from hexaload.campaign.bench import mechanism_for_plan
+        from hexaload.campaign.correction import correct_plan, write_corrected_plan
         from hexaload.campaign.plan import read_plan
         from hexaload.model import parse_design
 

@@ -25,8 +25,8 @@ def register(app: typer.Typer) -> None:
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Max leg force of a fixed-posture platform vs the posture-adjusting pose over (phi, psi)."""
-        from hexaload.studies.posture import compare_posture, run_compare_posture
         from hexaload.model import parse_design
+        from hexaload.studies.posture import compare_posture, run_compare_posture
 
         rig_obj = load_rig(rig)
         d = parse_design(design)

@@ -30,8 +30,8 @@ def register(app: typer.Typer) -> None:
 
         Writes round_R/{models,run,data.csv}, rounds.csv and run.json into OUT.
         """
-        from hexaload.studies.refinement import refine_surrogates
         from hexaload.optimisation.schemes import load_scheme
+        from hexaload.studies.refinement import refine_surrogates
         from hexaload.surrogate.fitting import read_samples
 
         samples = read_samples(train, role="training")

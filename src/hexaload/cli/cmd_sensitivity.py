@@ -22,9 +22,9 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Gene importance per objective from the MARS surrogates, the eta vectors, and Sobol' indices."""
         from hexaload.model.vocabulary import GENE_SYMBOLS as GENE_LABELS
+        from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
         from hexaload.studies.sensitivity import run_sensitivity
         from hexaload.surrogate.sensitivity import ETA_KEYS
-        from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
 
         rep = run_sensitivity(models, out, c=c, normalisation=normalisation, floor=floor, sobol_n=sobol_n, seed=seed)
         for o in OBJECTIVES:

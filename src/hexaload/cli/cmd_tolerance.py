@@ -22,8 +22,8 @@ def register(app: typer.Typer) -> None:
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Monte Carlo of WSI, GSI, GLI when every joint centre is off by N(0, sigma) per axis."""
-        from hexaload.model.design import parse_design
         from hexaload.io import progress
+        from hexaload.model.design import parse_design
         from hexaload.studies.tolerance import tolerance_study, write_tolerance
 
         d = parse_design(design)

@@ -23,8 +23,8 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Draw Figure 2 (boundary and regular cap) and Figure 10 (3-D workspace, profiles,
         LLI and LSI surfaces), and write the boundaries as CSV."""
-        from hexaload.studies.workspace import write_workspace_outputs
         from hexaload.model.design import parse_design
+        from hexaload.studies.workspace import write_workspace_outputs
 
         parsed = [parse_design(t) for t in design]
         maps = write_workspace_outputs(out, design, parsed, load_rig(rig), phi_step_deg=phi_step, n_psi=n_psi, fmt=fmt)

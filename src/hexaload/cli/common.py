@@ -43,7 +43,6 @@ PARAMETER_FLAGS: dict[str, str] = {
     "values": "--values",
     "sobol_n": "--sobol-n",
     "chunk": "--chunk",
-    "wsi_min": "--wsi-min",
     "ranking": "--ranking",
     "n_top": "--top",
     "skip_bad": "--skip-bad",

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from numbers import Integral, Real
+from numbers import Real
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -35,6 +35,7 @@ from pymoo.core.problem import Problem
 
 from hexaload.optimisation.labels import problem_labels
 from hexaload.optimisation.operators import _sbx_kernel, check_bounds, per_variable, polynomial_mutation, sbx
+from hexaload.validation import check_int, check_option, check_real, check_seed
 
 __all__ = [
     "SA_SBX_ALPHA",
@@ -345,17 +346,13 @@ def run_ga(
     dynamic_eta0 : float
         Dynamic-PM: ``η_m = dynamic_eta0 + t``.
     """
-    if variant not in VARIANTS:
-        raise ValueError(f"variant must be one of {', '.join(VARIANTS)}, got {variant!r}")
+    check_option(variant, "variant", VARIANTS)
     if problem.n_obj != 1:
         raise ValueError(f"run_ga needs a single-objective problem, got n_obj = {problem.n_obj}")
-    if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    for v, nm, lo in ((pop_size, "pop_size", 2), (n_gen, "n_gen", 1)):
-        if isinstance(v, bool) or not isinstance(v, Integral) or v < lo:
-            raise ValueError(f"{nm} must be an integer >= {lo}, got {v!r}")
-    if not (isinstance(prob_crossover, Real) and 0.0 <= prob_crossover <= 1.0):
-        raise ValueError(f"prob_crossover must be in [0, 1], got {prob_crossover!r}")
+    check_seed(seed)
+    check_int(pop_size, "pop_size", 2)
+    check_int(n_gen, "n_gen", 1)
+    check_real(prob_crossover, "prob_crossover", 0.0, 1.0)
     n = int(problem.n_var)
     xl, xu = check_bounds(problem.xl, problem.xu, n)
     eta_v = per_variable(eta, n, "eta")

@@ -7,6 +7,7 @@ natural sign (:meth:`ProblemLabels.report`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -15,7 +16,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pymoo.core.problem import Problem
 
-__all__ = ["RESERVED_COLUMNS", "ProblemLabels", "problem_labels"]
+from hexaload.optimisation.pareto import nondominated_feasible
+
+__all__ = ["RESERVED_COLUMNS", "ProblemLabels", "generation_summary", "problem_labels"]
 
 #: Column names of run files that variables, objectives and constraints may not take.
 RESERVED_COLUMNS: tuple[str, ...] = ("generation", "individual", "cv", "feasible", "rank")
@@ -119,3 +122,40 @@ def problem_labels(
     if clash:
         raise ValueError(f"names {clash} are reserved for run-folder columns ({', '.join(_RESERVED)})")
     return ProblemLabels(lab_x, lab_f, sen, lab_g, lab_h)
+
+
+def generation_summary(generation: int, n_eval: int, labels: ProblemLabels, F: ArrayLike, CV: ArrayLike) -> dict[str, float]:
+    """One row of a run's ``generations.csv``: counts, feasibility and the best value per objective.
+
+    Parameters
+    ----------
+    generation, n_eval : int
+    labels : ProblemLabels
+    F : array_like, shape (n, n_obj)
+        Raw minimised objectives of the population.
+    CV : array_like, shape (n,)
+
+    Returns
+    -------
+    dict
+        ``generation, n_eval, n_feasible, n_front, min_cv`` and ``best_<objective>`` (natural
+        sign; NaN when nothing is feasible).
+    """
+    F = np.asarray(F, dtype=float)
+    CV = np.asarray(CV, dtype=float).reshape(-1)
+    feas = CV <= 0.0
+    row: dict[str, float] = {
+        "generation": generation,
+        "n_eval": n_eval,
+        "n_feasible": int(feas.sum()),
+        "n_front": int(len(nondominated_feasible(F, CV))) if feas.any() else 0,
+        "min_cv": float(CV.min()) if len(CV) else math.nan,
+    }
+    obj = labels.report(F)
+    for j, (name, sense) in enumerate(zip(labels.objectives, labels.senses, strict=True)):
+        if feas.any():
+            vals = obj[feas, j]
+            row[f"best_{name}"] = float(vals.max() if sense == "max" else vals.min())
+        else:
+            row[f"best_{name}"] = math.nan
+    return row

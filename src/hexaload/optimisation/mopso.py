@@ -53,7 +53,6 @@ repository.
 
 from __future__ import annotations
 
-from numbers import Integral, Real
 from typing import Any
 
 import numpy as np
@@ -64,6 +63,7 @@ from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from pymoo.termination.max_gen import MaximumGenerationTermination
 
 from hexaload.optimisation.pareto import constraint_dominates, nondominated_feasible
+from hexaload.validation import check_int, check_real
 
 __all__ = [
     "MOPSO",
@@ -119,19 +119,7 @@ def mopso_mutation_probability(t: int, n_iter: int, mutation_rate: float) -> flo
 
 
 def _check_real(value: Any, name: str, low: float, high: float | None = None, *, open_low: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real) or not np.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    v = float(value)
-    if (v <= low if open_low else v < low) or (high is not None and v > high):
-        rng = f"{'(' if open_low else '['}{low:g}, {high:g}]" if high is not None else f"{'>' if open_low else '>='} {low:g}"
-        raise ValueError(f"{name} must be {rng if high is not None else rng}, got {value!r}")
-    return v
-
-
-def _check_int(value: Any, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, Integral) or int(value) < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
+    return check_real(value, name, low, high, closed="right" if open_low else "both")
 
 
 class MOPSO(Algorithm):
@@ -180,15 +168,15 @@ class MOPSO(Algorithm):
         **kwargs,
     ) -> None:
         super().__init__(**kwargs)
-        self.pop_size = _check_int(pop_size, "pop_size", 1)
-        self.archive_size = self.pop_size if archive_size is None else _check_int(archive_size, "archive_size", 1)
-        self.n_div = None if n_div is None else _check_int(n_div, "n_div", 2)
+        self.pop_size = check_int(pop_size, "pop_size", 1)
+        self.archive_size = self.pop_size if archive_size is None else check_int(archive_size, "archive_size", 1)
+        self.n_div = None if n_div is None else check_int(n_div, "n_div", 2)
         self.inertia = _check_real(inertia, "inertia", 0.0)
         self.c1 = _check_real(c1, "c1", 0.0)
         self.c2 = _check_real(c2, "c2", 0.0)
         self.mutation_rate = _check_real(mutation_rate, "mutation_rate", 0.0, 1.0)
         self.vmax_fraction = _check_real(vmax_fraction, "vmax_fraction", 0.0, open_low=True)
-        self.n_iter_total = None if n_iter is None else _check_int(n_iter, "n_iter", 1)
+        self.n_iter_total = None if n_iter is None else check_int(n_iter, "n_iter", 1)
         self.sampling = FloatRandomSampling() if sampling is None else sampling
         self.V: np.ndarray | None = None
         self.pbest: Population | None = None

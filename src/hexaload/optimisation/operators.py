@@ -30,6 +30,8 @@ from numpy.typing import ArrayLike
 from pymoo.core.crossover import Crossover
 from pymoo.core.mutation import Mutation
 
+from hexaload.validation import check_int, check_real
+
 __all__ = [
     "VectorPM",
     "VectorSBX",
@@ -407,9 +409,7 @@ def _problem_bounds(problem) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _probability(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, _RealNumber) or not (0.0 <= float(value) <= 1.0):
-        raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
-    return float(value)
+    return check_real(value, name, 0.0, 1.0)
 
 
 class VectorSBX(Crossover):
@@ -515,8 +515,7 @@ class VectorPM(Mutation):
 
     def check(self, n_var: int) -> dict[str, np.ndarray]:
         """Validate the settings for ``n_var`` variables; return them broadcast to ``(n_var,)``."""
-        if isinstance(n_var, bool) or not isinstance(n_var, int | np.integer) or n_var < 1:
-            raise ValueError(f"n_var must be a positive integer, got {n_var!r}")
+        check_int(n_var, "n_var", 1)
         pv = 1.0 / n_var if self.prob_var is None else self.prob_var
         return {
             "eta": per_variable(self.eta, n_var, "eta (PM)"),

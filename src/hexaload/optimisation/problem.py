@@ -37,7 +37,7 @@ from hexaload.model.indices import IndexSettings
 from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
 from hexaload.surrogate.eta import read_eta_file
 from hexaload.surrogate.surrogates import SurrogateSet
-from hexaload.validation import ParameterError, check_int, check_option, check_type
+from hexaload.validation import ParameterError, check_int, check_option, check_real, check_type
 
 __all__ = [
     "CONSTRAINT_NAME",
@@ -62,13 +62,7 @@ MODEL_SOURCES = ("surrogate", "full")
 
 
 def _check_wsi_min(value: Any) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"wsi_min must be a number of degrees in [0, 90], got {value!r}") from None
-    if isinstance(value, bool) or not math.isfinite(x) or not 0.0 <= x <= 90.0:
-        raise ValueError(f"wsi_min must be a number of degrees in [0, 90], got {value!r}")
-    return x
+    return check_real(value, "wsi_min", 0.0, 90.0, unit="deg")
 
 
 def surrogate_fingerprint(surrogates: SurrogateSet) -> str:

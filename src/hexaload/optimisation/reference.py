@@ -51,7 +51,6 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from numbers import Integral
 from typing import Any
 
 import numpy as np
@@ -64,10 +63,11 @@ from pymoo.core.problem import Problem
 from pymoo.util.ref_dirs import get_reference_directions
 from scipy.spatial.distance import cdist
 
-from hexaload.optimisation.labels import ProblemLabels, problem_labels
+from hexaload.optimisation.labels import ProblemLabels, generation_summary, problem_labels
 from hexaload.optimisation.mopso import MOPSO, default_divisions
 from hexaload.optimisation.operators import VectorPM, VectorSBX, check_bounds
 from hexaload.optimisation.pareto import nondominated_feasible
+from hexaload.validation import check_int, check_seed, check_type
 
 __all__ = [
     "REFERENCE_LABELS",
@@ -85,10 +85,6 @@ REFERENCE_OPTIMISERS: tuple[str, ...] = ("nsga3", "spea2", "moead", "mopso")
 REFERENCE_LABELS: dict[str, str] = {"nsga3": "NSGA-III", "spea2": "SPEA2", "moead": "MOEA/D", "mopso": "MOPSO"}
 
 
-def _positive_int(value: Any, name: str, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, Integral) or int(value) < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 def das_dennis_directions(n_obj: int, max_points: int) -> tuple[np.ndarray, int]:
@@ -101,8 +97,8 @@ def das_dennis_directions(n_obj: int, max_points: int) -> tuple[np.ndarray, int]
         At least 1 (for very small ``max_points`` this may exceed ``max_points``: ``n_obj``
         directions).
     """
-    n_obj = _positive_int(n_obj, "n_obj", 2)
-    max_points = _positive_int(max_points, "max_points", 1)
+    n_obj = check_int(n_obj, "n_obj", 2)
+    max_points = check_int(max_points, "max_points", 1)
     H = 1
     while math.comb(H + 1 + n_obj - 1, n_obj - 1) <= max_points:
         H += 1
@@ -247,9 +243,9 @@ def make_reference_optimiser(
     """
     if name not in REFERENCE_OPTIMISERS:
         raise ValueError(f"optimiser must be one of {', '.join(REFERENCE_OPTIMISERS)}, got {name!r}")
-    n_var = _positive_int(n_var, "n_var")
-    n_obj = _positive_int(n_obj, "n_obj", 2)
-    pop_size = _positive_int(pop_size, "pop_size", 4)
+    n_var = check_int(n_var, "n_var", 1)
+    n_obj = check_int(n_obj, "n_obj", 2)
+    pop_size = check_int(pop_size, "pop_size", 4)
     settings: dict[str, Any] = {"algorithm": REFERENCE_LABELS[name], "pop_size": pop_size}
     if name == "mopso":
         alg = MOPSO(pop_size=pop_size, n_div=default_divisions(n_obj))
@@ -380,25 +376,6 @@ def _arrays(pop, problem: Problem) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     return X, F, G, CV
 
 
-def _summary(gen: int, n_eval: int, labels: ProblemLabels, F: np.ndarray, CV: np.ndarray) -> dict[str, float]:
-    feas = CV <= 0
-    row: dict[str, float] = {
-        "generation": gen,
-        "n_eval": n_eval,
-        "n_feasible": int(feas.sum()),
-        "n_front": int(len(nondominated_feasible(F, CV))) if feas.any() else 0,
-        "min_cv": float(CV.min()) if len(CV) else math.nan,
-    }
-    obj = labels.report(F)
-    for j, (nm, sense) in enumerate(zip(labels.objectives, labels.senses, strict=True)):
-        if feas.any():
-            v = obj[feas, j]
-            row[f"best_{nm}"] = float(v.max() if sense == "max" else v.min())
-        else:
-            row[f"best_{nm}"] = math.nan
-    return row
-
-
 def run_reference(
     problem: Problem,
     name: str,
@@ -431,14 +408,12 @@ def run_reference(
     -------
     OptimiserRun
     """
-    if isinstance(seed, bool) or not isinstance(seed, Integral) or int(seed) < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    if not isinstance(problem, Problem):
-        raise ValueError(f"problem must be a pymoo Problem, got {type(problem).__name__}")
+    check_seed(seed)
+    check_type(problem, "problem", Problem, "a pymoo Problem")
     if problem.xl is None or problem.xu is None:
         raise ValueError(f"{type(problem).__name__} has no bounds (xl/xu)")
     check_bounds(problem.xl, problem.xu, int(problem.n_var))
-    n_gen = _positive_int(n_gen, "n_gen")
+    n_gen = check_int(n_gen, "n_gen", 1)
     labels = problem_labels(problem) if labels is None else labels
     alg, settings = make_reference_optimiser(name, problem.n_var, problem.n_obj, pop_size=pop_size, **options)
     budget = int(pop_size) * n_gen
@@ -455,7 +430,7 @@ def run_reference(
         if gen > last_gen and alg.pop is not None and len(alg.pop):
             last_gen = gen
             _, F, _, CV = _arrays(alg.pop, problem)
-            history.append(_summary(gen, int(alg.evaluator.n_eval), labels, F, CV))
+            history.append(generation_summary(gen, int(alg.evaluator.n_eval), labels, F, CV))
             if callback is not None:
                 callback(gen, int(alg.evaluator.n_eval))
     seconds = time.perf_counter() - t0
@@ -470,7 +445,7 @@ def run_reference(
     if not history or history[-1]["n_eval"] != int(alg.evaluator.n_eval):
         # MOEA/D stops inside a generation when the budget is spent: count it as one more
         n_gen_done = (history[-1]["generation"] + 1) if history else max(n_gen_done, 1)
-        history.append(_summary(n_gen_done, int(alg.evaluator.n_eval), labels, F, CV))
+        history.append(generation_summary(n_gen_done, int(alg.evaluator.n_eval), labels, F, CV))
     return OptimiserRun(
         name=name,
         seed=int(seed),

@@ -10,7 +10,6 @@ import numpy as np
 
 from hexaload.model.vocabulary import GENE_NAMES, GENE_SYMBOLS, OBJECTIVE_LABELS, OBJECTIVES
 
-
 __all__ = ["importance_figure", "ranking_figure", "residuals_figure", "sobol_figure"]
 _COLOURS = {"wsi_deg": "tab:blue", "gsi_kn_per_um": "tab:orange", "gli": "tab:green"}
 

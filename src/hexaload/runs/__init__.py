@@ -1,0 +1,69 @@
+"""The one run-folder layer: every resumable command records, checks and resumes through it.
+
+Metadata (:mod:`~hexaload.runs.metadata`)
+    :func:`write_run_info`, :func:`read_run_info`, :func:`write_sidecar_info`,
+    :func:`sidecar_path`, :func:`package_versions` — ``run.json``: command, config, seed,
+    versions.
+Settings (:mod:`~hexaload.runs.settings`)
+    :func:`normalise`, :func:`differences`, :func:`check_same_settings`,
+    :func:`problem_fingerprint` — what a resume must match, and the refusal naming every
+    difference.
+Finished steps (:mod:`~hexaload.runs.steps`)
+    :func:`write_step`, :func:`read_step`, :class:`StepLog` — one record per finished run,
+    round or stage, reused when its settings match.
+One writer per output (:mod:`~hexaload.runs.lock`)
+    :class:`OutputLock`, :func:`output_lock`.
+NSGA-II run folders (:mod:`~hexaload.runs.nsga2`, :mod:`~hexaload.runs.checkpoint`, :mod:`~hexaload.runs.fronts`)
+    :func:`run_nsga2`, :class:`RunRecorder` — the in-memory algorithm of
+    :mod:`hexaload.optimisation.nsga2` with a per-generation recorder; :func:`load_checkpoint`;
+    :func:`population_columns`, :func:`read_front`, :func:`read_history` — the one schema of
+    population and front tables.
+Mechanism optimisation runs (:mod:`~hexaload.runs.mechanism`)
+    :func:`run_scheme` (``hexaload optimize``), :func:`read_run_front`, :class:`RunFront`.
+Sampling runs (:mod:`~hexaload.runs.sampling`)
+    :class:`SamplingRun`, :func:`sample_designs` — ``hexaload sample``, append-only and
+    resumable row for row.
+
+See ``docs/architecture.md``.
+"""
+
+from hexaload.runs.checkpoint import Checkpoint, load_checkpoint
+from hexaload.runs.fronts import FrontTable, population_columns, read_front, read_history
+from hexaload.runs.lock import OutputLock, output_lock
+from hexaload.runs.mechanism import RunFront, read_run_front, run_scheme
+from hexaload.runs.metadata import package_versions, read_run_info, sidecar_path, write_run_info, write_sidecar_info
+from hexaload.runs.nsga2 import RunRecorder, run_nsga2
+from hexaload.runs.sampling import SamplingResult, SamplingRun, sample_designs
+from hexaload.runs.settings import check_same_settings, differences, normalise, problem_fingerprint
+from hexaload.runs.steps import StepLog, read_step, write_step
+
+__all__ = [
+    "Checkpoint",
+    "FrontTable",
+    "OutputLock",
+    "RunFront",
+    "RunRecorder",
+    "SamplingResult",
+    "SamplingRun",
+    "StepLog",
+    "check_same_settings",
+    "differences",
+    "load_checkpoint",
+    "normalise",
+    "output_lock",
+    "package_versions",
+    "population_columns",
+    "problem_fingerprint",
+    "read_front",
+    "read_history",
+    "read_run_front",
+    "read_run_info",
+    "read_step",
+    "run_nsga2",
+    "run_scheme",
+    "sample_designs",
+    "sidecar_path",
+    "write_run_info",
+    "write_sidecar_info",
+    "write_step",
+]

@@ -22,7 +22,6 @@ raw checkpoint reports such objectives with their natural sign.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -32,9 +31,8 @@ from numpy.typing import ArrayLike
 from pymoo.core.problem import Problem
 
 from hexaload.io import progress, read_numeric_csv, write_csv
-from hexaload.optimisation.labels import ProblemLabels
+from hexaload.optimisation.labels import ProblemLabels, generation_summary
 from hexaload.optimisation.nsga2 import GenerationReport, NSGA2Run, RunResult
-from hexaload.optimisation.pareto import nondominated_feasible
 from hexaload.runs.checkpoint import Checkpoint, load_checkpoint, write_checkpoint
 from hexaload.runs.fronts import population_columns
 from hexaload.runs.metadata import note_resume, write_run_info
@@ -54,26 +52,6 @@ def _history_columns(generation: int, labels: ProblemLabels, arrays: Mapping[str
         rank = np.full(n, -1)
     cols["rank"] = rank.astype(int)
     return cols
-
-
-def _summary_row(generation: int, n_eval: int, labels: ProblemLabels, F: np.ndarray, cv: np.ndarray) -> dict[str, float]:
-    feas = cv <= 0.0
-    front = nondominated_feasible(F, cv)
-    row = {
-        "generation": generation,
-        "n_eval": n_eval,
-        "n_feasible": int(feas.sum()),
-        "n_front": int(len(front)) if feas.any() else 0,
-        "min_cv": float(cv.min()) if len(cv) else math.nan,
-    }
-    obj = labels.report(F)
-    for j, (name, sense) in enumerate(zip(labels.objectives, labels.senses, strict=True)):
-        if feas.any():
-            vals = obj[feas, j]
-            row[f"best_{name}"] = float(vals.max() if sense == "max" else vals.min())
-        else:
-            row[f"best_{name}"] = math.nan
-    return row
 
 
 def _read_summary(run_dir: Path, generation: int, labels: ProblemLabels) -> list[dict[str, float]]:
@@ -126,7 +104,7 @@ class RunRecorder:
         gen, arrays = report.generation, state.arrays
         write_csv(self.run_dir / "history" / f"generation_{gen:04d}.csv",
                   _history_columns(gen, self.labels, arrays, report.CV))
-        self.summary.append(_summary_row(gen, report.n_eval, self.labels, arrays["F"], report.CV))
+        self.summary.append(generation_summary(gen, report.n_eval, self.labels, arrays["F"], report.CV))
         names = list(self.summary[0])
         write_csv(self.run_dir / "generations.csv", {k: [r[k] for r in self.summary] for k in names})
         write_checkpoint(self.run_dir, state, self.config, completed=report.last)

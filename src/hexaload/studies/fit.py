@@ -1,23 +1,9 @@
-"""Fitting and validating the three MARS surrogates (paper §3.2.1, Table 1 and Figure 5; SPEC §6).
+"""Fitting and validating the three MARS surrogates: Table 1, Figure 5 and the surrogate
+folder of ``hexaload fit`` (paper §3.2.1; SPEC §6).
 
-Definitions (also in ``docs/surrogate.md``); ``y`` is one objective of the training set of
-``n`` rows, ``ŷ_cv(i)`` the prediction of row ``i`` by the model fitted without its fold:
-
-* folds: ``numpy.random.default_rng(cv_seed).permutation(n)`` split by ``numpy.array_split``
-  into ``k`` folds of sizes differing by at most one (default ``k = 10``, ``cv_seed = 0``);
-* ``MSE = mean_i (y_i - ŷ_cv(i))²`` over all n out-of-fold predictions (pooled);
-* ``R² = 1 - Σ (y_i - ŷ_cv(i))² / Σ (y_i - ȳ)²``;
-* ``NRMSE = sqrt(MSE) / (max y - min y)`` (range of the training set);
-* ``GCV`` = mean over the k folds of earth's GCV of the fold model on its own training part,
-  ``RSS / (n_k (1 - C/n_k)²)``. The GCV of the model fitted on all n rows is reported as well
-  (``gcv_full``), with its RSq, GRSq and number of terms.
-
-Hold-out (Figure 5): residual ``r = y - ŷ`` of the model fitted on all training rows; ``R²``
-and ``RMSE`` on the hold-out set; ``μ``, ``σ`` (ddof 1) of the residuals and the share of
-residuals inside ``μ ± 1.96 σ``.
-
-Rows with a NaN objective (designs without a home pose) are an error, naming the lines,
-unless ``drop_nan``; then they are left out of the fit and listed in ``excluded_rows.csv``.
+The definitions of the cross-validated metrics and the hold-out residuals are those of
+:mod:`hexaload.surrogate.fitting` (also in ``docs/surrogate.md``). Compute step
+:func:`fit_study` (in memory), writer :func:`write_fit`, both :func:`run_fit`.
 """
 
 from __future__ import annotations
@@ -33,17 +19,17 @@ import numpy as np
 from hexaload import paper
 from hexaload.io import atomic_write_text, progress, save_figure, staged_dir, write_csv
 from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
+from hexaload.runs.metadata import write_run_info
 from hexaload.surrogate.fitting import (
     CVResult,
     SampleSet,
-    mars_parameters,
     cross_validate,
     fit_surrogates,
     fold_indices,
     holdout_metrics,
+    mars_parameters,
     read_samples,
 )
-from hexaload.runs.metadata import write_run_info
 from hexaload.surrogate.surrogates import SurrogateSet
 
 __all__ = [

@@ -342,8 +342,8 @@ def run_compare_posture(
     All files are staged and moved into ``out_dir`` only when every one has been written.
     """
     from hexaload.io import atomic_write_text, save_figure, staged_dir
-    from hexaload.runs.metadata import write_run_info
     from hexaload.plotting.posture import reduction_heatmap, surfaces_figure
+    from hexaload.runs.metadata import write_run_info
 
     out_dir = Path(out_dir)
     names = ["posture_grid.csv", "posture_surfaces.png", "posture_reduction.png", "summary.json", "summary.md", "run.json"]

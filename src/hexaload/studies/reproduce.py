@@ -73,8 +73,8 @@ def _embed(path: Path) -> str:
 
 
 def _stage_indices(ctx: Context):
-    from hexaload.studies.calibration import score_markdown, score_rig
     from hexaload.model.evaluate import index_records
+    from hexaload.studies.calibration import score_markdown, score_rig
 
     d = ctx.stage_dir("01_indices")
     labels = ["baseline", "paper-optimum"]
@@ -285,8 +285,8 @@ def _stage_select(ctx: Context):
 
 def _stage_refine(ctx: Context):
     from hexaload.io import table_to_markdown
-    from hexaload.studies.refinement import refine_surrogates
     from hexaload.optimisation.schemes import load_scheme
+    from hexaload.studies.refinement import refine_surrogates
     from hexaload.studies.selection import select_design, write_selection
     from hexaload.surrogate.fitting import read_samples
 
@@ -323,8 +323,8 @@ def _stage_refine(ctx: Context):
 def _stage_direct(ctx: Context):
     from hexaload.optimisation.problem import make_problem
     from hexaload.optimisation.schemes import load_scheme
-    from hexaload.studies.selection import select_design, write_selection
     from hexaload.runs.mechanism import run_scheme
+    from hexaload.studies.selection import select_design, write_selection
 
     st = ctx.settings
     pop, gen = st.sized(200, 30), st.sized(100, 8)

@@ -193,7 +193,6 @@ def write_comparison(
     import json
 
     from hexaload.io import atomic_write_text, save_figure, staged_dir, write_csv
-
     from hexaload.runs.metadata import write_run_info
 
     out_dir = Path(out_dir)

@@ -190,8 +190,6 @@ def run_sensitivity(
     ``run.json`` (``sensitivity.run.json`` when ``out`` is the models folder, beside the fit's
     ``run.json``).
     """
-    check_eta_args(c, normalisation, floor)
-    check_sobol_args(sobol_n, seed, num_resamples, name="sobol_n")
     models_dir = Path(models_dir)
     out = models_dir if out is None else Path(out)
     # into the models folder (the default, where `hexaload optimize` looks for eta.json)

@@ -30,7 +30,14 @@ from numpy.typing import ArrayLike
 from pymoo.core.problem import Problem
 
 from hexaload.io import atomic_write_text, progress, table_to_markdown, write_csv
-from hexaload.optimisation.ga import SA_SBX_ALPHA, SA_SBX_ETA_BOUNDS, VARIANTS, SingleObjectiveProblem, objective_index, run_ga
+from hexaload.optimisation.ga import (
+    SA_SBX_ALPHA,
+    SA_SBX_ETA_BOUNDS,
+    VARIANTS,
+    SingleObjectiveProblem,
+    objective_index,
+    run_ga,
+)
 from hexaload.optimisation.labels import problem_labels
 from hexaload.runs.metadata import write_run_info
 from hexaload.runs.settings import normalise, problem_fingerprint

@@ -36,6 +36,7 @@ from hexaload.model.design import GENE_BOUNDS
 from hexaload.model.vocabulary import GENE_NAMES, GENE_UNITS, OBJECTIVES
 from hexaload.surrogate.mars import MARS
 from hexaload.surrogate.surrogates import SurrogateSet
+from hexaload.validation import check_int, check_seed
 
 __all__ = [
     "CVResult",
@@ -123,7 +124,7 @@ def read_samples(path: str | Path, *, drop_nan: bool = False, min_rows: int = 2,
         more = f" and {len(excluded) - 5} more" if len(excluded) > 5 else ""
         raise ValueError(
             f"{path}: {len(excluded)} row(s) with a NaN objective (designs without a home pose): {shown}{more}; "
-            "pass --drop-nan to leave them out of the fit (they are then listed in excluded_rows.csv)"
+            "pass drop_nan=True to leave them out of the fit (they are then listed in excluded_rows.csv)"
         )
     keep = np.setdiff1d(np.arange(n), nan_rows)
     if keep.size < min_rows:
@@ -137,10 +138,8 @@ def read_samples(path: str | Path, *, drop_nan: bool = False, min_rows: int = 2,
 
 def fold_indices(n: int, folds: int = 10, seed: int = 0) -> list[np.ndarray]:
     """Test rows of each fold: a seeded permutation of ``range(n)`` split into ``folds`` parts."""
-    if isinstance(folds, bool) or not isinstance(folds, int) or folds < 2:
-        raise ValueError(f"folds must be an integer >= 2, got {folds!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"cv seed must be an integer >= 0, got {seed!r}")
+    check_int(folds, "folds", 2)
+    check_seed(seed, "cv_seed")
     if n < folds:
         raise ValueError(f"{folds}-fold cross-validation needs at least {folds} rows, got {n}")
     perm = np.random.default_rng(seed).permutation(n)
@@ -178,8 +177,7 @@ class CVResult:
 
 def mars_parameters(degree: int, mars_params: dict[str, Any] | None) -> dict[str, Any]:
     """The MARS settings of a fit: ``degree`` and the extra parameters, validated."""
-    if isinstance(degree, bool) or not isinstance(degree, int) or not 1 <= degree <= 5:
-        raise ValueError(f"degree must be an integer in [1, 5], got {degree!r}")
+    check_int(degree, "degree", 1, 5)
     params = {"degree": degree, **(mars_params or {})}
     params.pop("feature_names", None)
     return params
