@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
 from hexaload.model.design import GENE_NAMES, Rig, check_design_array
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
+from hexaload.model.vocabulary import INDEX_NAMES
 from hexaload.parallel import map_tasks
 
 __all__ = ["INDEX_COLUMNS", "evaluate_designs", "index_records", "indices_table"]
@@ -17,9 +18,15 @@ INDEX_COLUMNS: tuple[str, ...] = ("wsi_deg", "gsi_kn_per_um", "gli", "wsi_limit"
 
 
 def _chunk_indices(args):
-    X, rig, settings = args
-    r = compute_indices(X, rig, settings)
-    return np.column_stack([r.wsi_deg, r.gsi_kn_per_um, r.gli, r.limit, r.limit_azimuth_deg, r.limit_leg])
+    X, rig, settings, rig_arrays, names = args
+    r = compute_indices(X, rig, settings, rig_arrays=rig_arrays) if rig_arrays else compute_indices(X, rig, settings)
+    if names == INDEX_NAMES:
+        values = [r.wsi_deg, r.gsi_kn_per_um, r.gli]
+    else:
+        from hexaload.model.registry import INDICES
+
+        values = [INDICES[n].read(r) for n in names]
+    return np.column_stack([*values, r.limit, r.limit_azimuth_deg, r.limit_leg])
 
 
 def evaluate_designs(
@@ -30,6 +37,8 @@ def evaluate_designs(
     jobs: int = 1,
     chunk: int = 32,
     on_progress: Callable[[int], None] | None = None,
+    rig_arrays: Mapping[str, np.ndarray] | None = None,
+    indices: Sequence[str] = INDEX_NAMES,
 ) -> dict[str, np.ndarray]:
     """Indices of a batch of designs, optionally in ``jobs`` worker processes.
 
@@ -44,28 +53,34 @@ def evaluate_designs(
         Designs per task (progress is reported per task).
     on_progress : callable, optional
         Called with the number of designs finished by each task.
+    rig_arrays : mapping of str to array_like, shape (n,), optional
+        Rig parameters that differ design by design (see :func:`hexaload.model.mechanism`).
+    indices : sequence of str
+        Registered indices to return (:mod:`hexaload.model.registry`; default the paper's three).
 
     Returns
     -------
     dict
-        Columns :data:`INDEX_COLUMNS` (``wsi_limit`` as strings), each of length n.
+        The ``indices`` and ``wsi_limit`` (strings), ``limit_azimuth_deg``, ``limit_leg``, each of
+        length n (for the default indices: the columns :data:`INDEX_COLUMNS`).
     """
     X = check_design_array(designs).reshape(-1, len(GENE_NAMES))
     rig = Rig() if rig is None else rig
     settings = IndexSettings() if settings is None else settings
-    tasks = [(X[i : i + chunk], rig, settings) for i in range(0, X.shape[0], chunk)]
+    names = tuple(indices)
+    ra = {k: np.asarray(v, dtype=float).reshape(-1) for k, v in (rig_arrays or {}).items()}
+    tasks = [(X[i : i + chunk], rig, settings, {k: v[i : i + chunk] for k, v in ra.items()}, names)
+             for i in range(0, X.shape[0], chunk)]
     done = None if on_progress is None else (lambda task, _res: on_progress(task[0].shape[0]))
     parts = map_tasks(_chunk_indices, tasks, jobs=jobs, on_done=done)
-    out = np.concatenate(parts, axis=0) if parts else np.zeros((0, 6))
-    names = np.asarray(LIMIT_NAMES, dtype=object)
-    return {
-        "wsi_deg": out[:, 0],
-        "gsi_kn_per_um": out[:, 1],
-        "gli": out[:, 2],
-        "wsi_limit": names[out[:, 3].astype(int)],
-        "limit_azimuth_deg": out[:, 4],
-        "limit_leg": out[:, 5].astype(int),
-    }
+    k = len(names)
+    out = np.concatenate(parts, axis=0) if parts else np.zeros((0, k + 3))
+    limit_names = np.asarray(LIMIT_NAMES, dtype=object)
+    cols = {n: out[:, j] for j, n in enumerate(names)}
+    cols["wsi_limit"] = limit_names[out[:, k].astype(int)]
+    cols["limit_azimuth_deg"] = out[:, k + 1]
+    cols["limit_leg"] = out[:, k + 2].astype(int)
+    return cols
 
 
 def indices_table(designs, results: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

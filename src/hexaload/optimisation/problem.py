@@ -65,10 +65,13 @@ def _check_wsi_min(value: Any) -> float:
     return check_real(value, "wsi_min", 0.0, 90.0, unit="deg")
 
 
-def surrogate_fingerprint(surrogates: SurrogateSet) -> str:
-    """SHA-256 of the three models' JSON (identifies the surrogate in ``run.json`` and on resume)."""
+def surrogate_fingerprint(surrogates: SurrogateSet, outputs=OBJECTIVES) -> str:
+    """SHA-256 of the models' JSON (identifies the surrogate in ``run.json`` and on resume).
+
+    ``outputs``: the modelled indices that enter, in order (default the paper's three).
+    """
     h = hashlib.sha256()
-    for o in OBJECTIVES:
+    for o in outputs:
         h.update(o.encode())
         h.update(surrogates.models[o].to_json(indent=None).encode())
     return h.hexdigest()
@@ -147,6 +150,11 @@ class SurrogateProblem(MechanismProblem):
 
     def __init__(self, surrogates: SurrogateSet, *, wsi_min: float = DEFAULT_WSI_MIN) -> None:
         check_type(surrogates, "surrogates", SurrogateSet, "a SurrogateSet")
+        if not surrogates.is_paper:
+            raise ValueError(
+                f"the paper's problem needs surrogates of {', '.join(OBJECTIVES)} on the five genes; this set models "
+                f"{', '.join(surrogates.outputs)} on {', '.join(surrogates.inputs)}"
+            )
         self.surrogates = surrogates
         self._fingerprint = surrogate_fingerprint(surrogates)
         super().__init__(wsi_min=wsi_min)

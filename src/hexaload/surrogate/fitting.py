@@ -147,8 +147,8 @@ def fold_indices(n: int, folds: int = 10, seed: int = 0) -> list[np.ndarray]:
 
 
 def _fit_task(task):
-    X, y, params, test = task
-    model = MARS(**params).fit(X, y, feature_names=list(GENE_NAMES))
+    X, y, params, test, names = task
+    model = MARS(**params).fit(X, y, feature_names=list(names))
     pred = None if test is None else model.predict(test)
     return model, pred
 
@@ -193,8 +193,14 @@ def cross_validate(
     jobs: int = 1,
     mars_params: dict[str, Any] | None = None,
     on_progress: Callable[[int], None] | None = None,
+    inputs=GENE_NAMES,
+    outputs=None,
 ) -> CVResult:
-    """k-fold cross-validation of a MARS per objective column of ``Y`` (see the module docstring)."""
+    """k-fold cross-validation of a MARS per objective column of ``Y`` (see the module docstring).
+
+    ``inputs`` names the columns of ``X`` (default the five genes); ``outputs`` the columns of
+    ``Y`` (default :data:`OBJECTIVES` for three columns, else ``"0"``, ``"1"``, ...).
+    """
     from hexaload.parallel import map_tasks
 
     X = np.asarray(X, dtype=float)
@@ -208,10 +214,14 @@ def cross_validate(
     for j in range(Y.shape[1]):
         for k, test in enumerate(parts):
             train = fold_of_row != k
-            tasks.append((X[train], Y[train, j], params, X[test]))
+            tasks.append((X[train], Y[train, j], params, X[test], tuple(inputs)))
             keys.append((j, k))
     done = None if on_progress is None else (lambda _t, _r: on_progress(1))
     results = map_tasks(_fit_task, tasks, jobs=jobs, on_done=done)
+    if outputs is None:
+        outputs = OBJECTIVES if Y.shape[1] == len(OBJECTIVES) else tuple(str(j) for j in range(Y.shape[1]))
+    if len(outputs) != Y.shape[1]:
+        raise ValueError(f"outputs must name the {Y.shape[1]} columns of Y, got {list(outputs)}")
     pred = np.empty_like(Y)
     rows = []
     gcvs: dict[int, list[float]] = {j: [] for j in range(Y.shape[1])}
@@ -220,7 +230,7 @@ def cross_validate(
         pred[test, j] = p
         gcvs[j].append(float(model.gcv_))
         rows.append({
-            "objective": OBJECTIVES[j] if Y.shape[1] == len(OBJECTIVES) else str(j),
+            "objective": outputs[j],
             "fold": k, "n_train": int(X.shape[0] - test.size), "n_test": int(test.size),
             "mse": float(np.mean((Y[test, j] - p) ** 2)), "gcv": float(model.gcv_), "terms": int(model.n_terms_),
         })  # fmt: skip
@@ -230,8 +240,7 @@ def cross_validate(
         mse = float(np.mean(e**2))
         sst = float(np.sum((y - y.mean()) ** 2))
         rng = float(y.max() - y.min())
-        name = OBJECTIVES[j] if Y.shape[1] == len(OBJECTIVES) else str(j)
-        metrics[name] = {
+        metrics[outputs[j]] = {
             "mse": mse,
             "r2": 1.0 - float(np.sum(e**2)) / sst if sst > 0 else float("nan"),
             "gcv": float(np.mean(gcvs[j])),
@@ -251,19 +260,32 @@ def fit_surrogates(
     mars_params: dict[str, Any] | None = None,
     info: dict[str, Any] | None = None,
     on_progress: Callable[[int], None] | None = None,
+    inputs=GENE_NAMES,
+    outputs=OBJECTIVES,
 ) -> SurrogateSet:
-    """One MARS per objective on all rows of ``X``, ``Y`` (shape (n, 3), :data:`OBJECTIVES` order)."""
+    """One MARS per column of ``Y`` on all rows of ``X``.
+
+    Parameters
+    ----------
+    X : array_like, shape (n, len(inputs))
+    Y : array_like, shape (n, len(outputs))
+    inputs, outputs : sequence of str
+        Names of the columns (default: the five genes; the paper's three objectives).
+    """
     from hexaload.parallel import map_tasks
 
     X = np.asarray(X, dtype=float)
     Y = np.asarray(Y, dtype=float)
-    if Y.ndim != 2 or Y.shape != (X.shape[0], len(OBJECTIVES)):
-        raise ValueError(f"Y must have shape ({X.shape[0]}, {len(OBJECTIVES)}), got {Y.shape}")
+    outputs, inputs = tuple(outputs), tuple(inputs)
+    if Y.ndim != 2 or Y.shape != (X.shape[0], len(outputs)):
+        raise ValueError(f"Y must have shape ({X.shape[0]}, {len(outputs)}), got {Y.shape}")
+    if X.ndim != 2 or X.shape[1] != len(inputs):
+        raise ValueError(f"X must have shape (n, {len(inputs)}) ({', '.join(inputs)}), got {X.shape}")
     params = mars_parameters(degree, mars_params)
-    tasks = [(X, Y[:, j], params, None) for j in range(len(OBJECTIVES))]
+    tasks = [(X, Y[:, j], params, None, inputs) for j in range(len(outputs))]
     done = None if on_progress is None else (lambda _t, _r: on_progress(1))
     results = map_tasks(_fit_task, tasks, jobs=jobs, on_done=done)
-    return SurrogateSet({o: m for o, (m, _) in zip(OBJECTIVES, results, strict=True)}, info=dict(info or {}))
+    return SurrogateSet({o: m for o, (m, _) in zip(outputs, results, strict=True)}, info=dict(info or {}), inputs=inputs)
 
 
 def holdout_metrics(models: SurrogateSet, X, Y) -> tuple[dict[str, dict[str, float]], np.ndarray]:
