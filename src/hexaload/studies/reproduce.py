@@ -490,7 +490,12 @@ def reproduce(
     dict
         The status: per stage ``done``, ``seconds``, ``result``.
     """
-    rig = Rig() if rig is None else rig
+    from hexaload.studies.study_file import load_study
+
+    paper_study = load_study("paper")  # the paper's problem as a study file: its rig unless one is given
+    if not paper_study.is_paper:  # pragma: no cover - guards the shipped file
+        raise ValueError("the built-in study 'paper' does not describe the paper's problem")
+    rig = paper_study.rig if rig is None else rig
     settings = ReproduceSettings() if settings is None else settings
     names = [n for n, _ in STAGES]
     if only:
@@ -505,7 +510,7 @@ def reproduce(
         log.check_config(config, what=f"{out} holds a study with another rig or settings",
                          hint="use a new folder, or redo=True to overwrite it")
     log.set_config(config)
-    write_run_info(out, command="reproduce", config=config, seed=settings.seed)
+    write_run_info(out, command="reproduce", config={**config, "study": paper_study.source}, seed=settings.seed)
     ctx = Context(out=out, rig=rig, settings=settings, show_progress=show_progress)
     for name, fn in STAGES:
         if log.done(name):
