@@ -16,7 +16,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
 from hexaload import paper
 from hexaload.io.config import build_model, format_validation_error, read_toml_table
-from hexaload.model.vocabulary import GENE_NAMES, GENE_UNITS
+from hexaload.model.vocabulary import GENE_NAMES, GENE_UNITS, RIG_PARAMETER_NAMES, RIG_PARAMETER_UNITS
 from hexaload.validation import plain
 
 __all__ = [
@@ -25,8 +25,10 @@ __all__ = [
     "GENE_NAMES",
     "GENE_UNITS",
     "Design",
+    "RIG_PARAMETER_NAMES",
     "Rig",
     "check_design_array",
+    "check_rig_arrays",
     "format_validation_error",
     "parse_design",
     "read_designs_csv",
@@ -68,6 +70,8 @@ _RIG_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "min_inverse_condition": (0.0, 1.0, "", False),
     "psi_search_max": (0.0, 90.0, "deg", True),
 }
+assert tuple(_RIG_RANGES) == RIG_PARAMETER_NAMES
+assert all(_RIG_RANGES[k][2] == RIG_PARAMETER_UNITS[k] for k in RIG_PARAMETER_NAMES)
 
 
 class Rig(_Frozen):
@@ -145,6 +149,70 @@ class Rig(_Frozen):
         import tomli_w
 
         return tomli_w.dumps({"rig": self.model_dump()})
+
+
+def check_rig_arrays(rig_arrays: Mapping[str, Any] | None, batch_shape: tuple[int, ...]) -> dict[str, np.ndarray]:
+    """Validate rig parameters given design by design (SPEC §5a).
+
+    Parameters
+    ----------
+    rig_arrays : mapping of str to array_like, or None
+        Keys among :data:`RIG_PARAMETER_NAMES` (``loading_side`` is one value per rig); each
+        value broadcastable to ``batch_shape``, in the units of :class:`Rig` (mm, deg, N), every
+        element within the range that :class:`Rig` accepts for that parameter.
+    batch_shape : tuple of int
+        Batch shape of the designs.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Float arrays of shape ``batch_shape`` (copies), in the order of
+        :data:`RIG_PARAMETER_NAMES`.
+
+    Raises
+    ------
+    ValueError
+        Unknown key, a value that does not broadcast, or an element out of range (the message
+        names the parameter, the element, the allowed range and the value).
+    """
+    if rig_arrays is None:
+        return {}
+    if not isinstance(rig_arrays, Mapping):
+        raise ValueError(f"rig_arrays must be a mapping of rig parameter names to arrays, got {type(rig_arrays).__name__}")
+    unknown = [k for k in rig_arrays if k not in RIG_PARAMETER_NAMES]
+    if unknown:
+        raise ValueError(
+            f"rig_arrays must have keys among {', '.join(RIG_PARAMETER_NAMES)} "
+            f"(loading_side is one value per rig), got {', '.join(repr(k) for k in unknown)}"
+        )
+    out: dict[str, np.ndarray] = {}
+    for key in RIG_PARAMETER_NAMES:
+        if key not in rig_arrays:
+            continue
+        value = rig_arrays[key]
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"rig_arrays[{key!r}] must be numbers, got {value!r}") from None
+        given_ndim = arr.ndim
+        try:
+            arr = np.array(np.broadcast_to(arr, batch_shape), dtype=float)
+        except ValueError:
+            raise ValueError(
+                f"rig_arrays[{key!r}] must broadcast to the designs' batch shape {batch_shape}, got shape {arr.shape}"
+            ) from None
+        low, high, unit, open_low = _RIG_RANGES[key]
+        bad = ~(np.isfinite(arr) & (arr <= high) & ((arr > low) if open_low else (arr >= low)))
+        if bad.any():
+            i = int(np.flatnonzero(bad.ravel())[0])
+            index = tuple(int(v) for v in np.unravel_index(i, arr.shape))
+            where = "" if given_ndim == 0 else f" (design {index[0] if arr.ndim == 1 else index})"
+            raise ValueError(
+                f"rig_arrays[{key!r}]{where}: "
+                + _range_error(key, low, high, unit, float(arr.ravel()[i]), open_low=open_low)
+            )
+        out[key] = arr
+    return out
 
 
 class Design(_Frozen):

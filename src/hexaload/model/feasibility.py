@@ -109,11 +109,11 @@ def check_poses(mech: Mechanism, p, R) -> Feasibility:
         too_long = ~(length <= lmax * (1 + LENGTH_RTOL))
         cos_u = v[..., 2] / length
         cos_s = np.sum(v * R[..., None, :, 2], axis=-1) / length
-        u_bad = ~(cos_u >= mech.cos_u_max)
-        s_bad = ~(cos_s >= mech.cos_s_max)
+        u_bad = ~(cos_u >= expand(mech.cos_u_max, mech, pd)[..., None])
+        s_bad = ~(cos_s >= expand(mech.cos_s_max, mech, pd)[..., None])
     Jn = normalised_jacobian(mech, jacobian(mech, p, R), pd)
     ratio = inverse_condition(Jn)
-    singular = ~(ratio >= mech.min_inverse_condition)
+    singular = ~(ratio >= expand(mech.min_inverse_condition, mech, pd))
     return Feasibility(too_short, too_long, u_bad, s_bad, singular, ratio)
 
 

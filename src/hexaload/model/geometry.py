@@ -1,10 +1,12 @@
 """Joint layout, leg limits, home pose and specimen point (SPEC §1), batched over designs.
 
-A :class:`Mechanism` bundles, for a batch of designs under one rig, every array the
-kinematics needs. Its batch shape is the designs' leading shape; pose arrays passed to the
-model functions must start with the same dimensions (the design batch leads, the pose batch
-follows), so one design can be evaluated on a grid of poses and a batch of designs on a batch
-of grids without Python loops.
+A :class:`Mechanism` bundles, for a batch of designs, every array the kinematics needs. Its
+batch shape is the designs' leading shape; pose arrays passed to the model functions must
+start with the same dimensions (the design batch leads, the pose batch follows), so one design
+can be evaluated on a grid of poses and a batch of designs on a batch of grids without Python
+loops. Every numeric rig parameter may differ design by design (``rig_arrays`` of
+:func:`mechanism`, SPEC §5a); the mechanism then holds it as an array of the batch shape, and
+every model function uses each design's own value.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexaload.model.design import Design, Rig, check_design_array
+from hexaload.model.design import Design, Rig, check_design_array, check_rig_arrays
+from hexaload.model.vocabulary import RIG_PARAMETER_NAMES
 
 __all__ = [
     "Mechanism",
@@ -51,7 +54,7 @@ def joint_circle(radius, angles) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Mechanism:
-    """Everything the kinematics needs for a batch of designs under one rig (radians, mm, N).
+    """Everything the kinematics needs for a batch of designs (radians, mm, N).
 
     Attributes
     ----------
@@ -70,14 +73,20 @@ class Mechanism:
         Q, the centre of the specimen-side spherical joint.
     rod_length : ndarray, shape (...)
     rod_sign : float
-        +1 for ``outboard`` (P = Q - L n), -1 for ``inboard`` (P = Q + L n).
-    cos_u_max, cos_s_max : float
-        Cosines of the joint limits.
-    leg_rigidity, test_force, min_inverse_condition, psi_search_max : float
-        Copied from the rig (``psi_search_max`` in rad).
+        +1 for ``outboard`` (P = Q - L n), -1 for ``inboard`` (P = Q + L n); one value for the
+        whole batch (``loading_side`` is a rig-wide choice).
+    cos_u_max, cos_s_max : ndarray, shape (...)
+        Cosines of the joint limits of each design.
+    leg_rigidity, test_force, min_inverse_condition, psi_search_max : ndarray, shape (...)
+        Each design's rig values (``psi_search_max`` in rad; the others in SPEC units).
+    rig_values : ndarray, shape (..., 9)
+        Each design's numeric rig parameters in SPEC units (mm, deg, N), columns in the order
+        of :data:`~hexaload.model.vocabulary.RIG_PARAMETER_NAMES`; see :meth:`rig_value`.
     designs : ndarray, shape (..., 5)
         The design vectors (SPEC units).
     rig : Rig
+        The rig the mechanism was built from: its ``loading_side`` applies to every design,
+        and its numeric values to every design whose value was not given per design.
     symmetric : bool
         The joints have the SPEC's threefold and mirror symmetry (True when built by
         :func:`mechanism`); set False for perturbed joints (e.g. a tolerance study) so that
@@ -94,12 +103,13 @@ class Mechanism:
     specimen_point: np.ndarray
     rod_length: np.ndarray
     rod_sign: float
-    cos_u_max: float
-    cos_s_max: float
-    leg_rigidity: float
-    test_force: float
-    min_inverse_condition: float
-    psi_search_max: float
+    cos_u_max: np.ndarray
+    cos_s_max: np.ndarray
+    leg_rigidity: np.ndarray
+    test_force: np.ndarray
+    min_inverse_condition: np.ndarray
+    psi_search_max: np.ndarray
+    rig_values: np.ndarray
     designs: np.ndarray
     rig: Rig
     symmetric: bool = True
@@ -113,6 +123,12 @@ class Mechanism:
     def has_home(self) -> np.ndarray:
         """Whether a home pose exists (boolean, shape (...))."""
         return np.isfinite(self.home_height)
+
+    def rig_value(self, name: str) -> np.ndarray:
+        """Each design's value of the numeric rig parameter ``name`` (SPEC units), shape (...)."""
+        if name not in RIG_PARAMETER_NAMES:
+            raise ValueError(f"name must be one of {', '.join(RIG_PARAMETER_NAMES)}, got {name!r}")
+        return self.rig_values[..., RIG_PARAMETER_NAMES.index(name)]
 
     @property
     def home_position(self) -> np.ndarray:
@@ -144,15 +160,22 @@ class Mechanism:
         return dataclasses.replace(self, **changes)
 
 
-def mechanism(designs, rig: Rig | None = None) -> Mechanism:
+def mechanism(designs, rig: Rig | None = None, *, rig_arrays=None) -> Mechanism:
     """Build the :class:`Mechanism` of one design or a batch of designs.
 
     Parameters
     ----------
     designs : Design or array_like, shape (..., 5)
-        Genes in SPEC units (mm, deg); validated against the paper's bounds.
+        Genes in SPEC units (mm, deg); validated by
+        :func:`~hexaload.model.design.check_design_array`.
     rig : Rig, optional
         Rig parameters; the defaults of :class:`Rig` if omitted.
+    rig_arrays : mapping of str to array_like, optional
+        Numeric rig parameters that differ design by design (SPEC §5a), e.g.
+        ``{"base_radius": r}`` with ``r`` broadcastable to the designs' batch shape, in the
+        units of :class:`Rig`; they replace ``rig``'s value for those parameters. Keys among
+        :data:`~hexaload.model.vocabulary.RIG_PARAMETER_NAMES`. Each design is then built
+        exactly as if its values were set in a :class:`Rig`.
 
     Returns
     -------
@@ -162,14 +185,17 @@ def mechanism(designs, rig: Rig | None = None) -> Mechanism:
     if isinstance(designs, Design):
         designs = designs.to_array()
     x = check_design_array(designs)
+    shape = x.shape[:-1]
+    per_design = check_rig_arrays(rig_arrays, shape)
+    values = {k: per_design[k] if k in per_design else np.full(shape, getattr(rig, k)) for k in RIG_PARAMETER_NAMES}
     rod, th1, th2, ratio, stroke = (x[..., j] for j in range(5))
-    R = rig.base_radius
+    R = values["base_radius"]
     r = ratio * R
-    b = joint_circle(np.broadcast_to(R, r.shape), base_joint_angles(np.deg2rad(th2)))
+    b = joint_circle(R, base_joint_angles(np.deg2rad(th2)))
     a = joint_circle(r, platform_joint_angles(np.deg2rad(th1)))
-    l_min = stroke + rig.dead_length
+    l_min = stroke + values["dead_length"]
     l_max = l_min + stroke
-    l_home = l_min + rig.home_fraction * stroke
+    l_home = l_min + values["home_fraction"] * stroke
     d2 = np.sum((a[..., 0, :2] - b[..., 0, :2]) ** 2, axis=-1)
     with np.errstate(invalid="ignore"):
         h = np.where(l_home**2 >= d2, np.sqrt(np.maximum(l_home**2 - d2, 0.0)), np.nan)
@@ -188,12 +214,13 @@ def mechanism(designs, rig: Rig | None = None) -> Mechanism:
         specimen_point=q,
         rod_length=arr(rod),
         rod_sign=sign,
-        cos_u_max=float(np.cos(np.deg2rad(rig.u_joint_max))),
-        cos_s_max=float(np.cos(np.deg2rad(rig.s_joint_max))),
-        leg_rigidity=rig.leg_rigidity,
-        test_force=rig.test_force,
-        min_inverse_condition=rig.min_inverse_condition,
-        psi_search_max=float(np.deg2rad(rig.psi_search_max)),
+        cos_u_max=arr(np.cos(np.deg2rad(values["u_joint_max"]))),
+        cos_s_max=arr(np.cos(np.deg2rad(values["s_joint_max"]))),
+        leg_rigidity=values["leg_rigidity"],
+        test_force=values["test_force"],
+        min_inverse_condition=values["min_inverse_condition"],
+        psi_search_max=arr(np.deg2rad(values["psi_search_max"])),
+        rig_values=np.stack([values[k] for k in RIG_PARAMETER_NAMES], axis=-1),
         designs=x,
         rig=rig,
     )

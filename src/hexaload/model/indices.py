@@ -151,9 +151,11 @@ class _Chunk:
         self.lmax = mech.l_max[:, None, None] * (1 + LENGTH_RTOL)
         self.r = mech.platform_radius[:, None, None, None]
         self.sign = mech.rod_sign
-        self.cu = mech.cos_u_max
-        self.cs = mech.cos_s_max
-        self.threshold = mech.min_inverse_condition
+        self.cu = _uniform(mech.cos_u_max)
+        self.cs = _uniform(mech.cos_s_max)
+        self.threshold = _uniform(mech.min_inverse_condition)
+        self.leg_rigidity = _uniform(mech.leg_rigidity)
+        self.psi_search_max = _uniform(mech.psi_search_max)
 
     def legs(self, psi, phi):
         """Leg vectors ``(d, m, 6, 3)`` components, lengths, n and R a_i at poses (d, m)."""
@@ -255,6 +257,14 @@ class _Chunk:
         return singular, lli
 
 
+def _uniform(values) -> float:
+    """The single value of a per-design rig array of a chunk (chunks share their rig values)."""
+    v = np.asarray(values).ravel()
+    if v.size and not (v == v[0]).all():
+        raise AssertionError("a chunk of the index search must share its rig values")
+    return float(v[0])
+
+
 def _safe_inv(Jn):
     """Inverse of a batch that contains exactly singular matrices (those are flagged)."""
     inv = np.zeros_like(Jn)
@@ -286,7 +296,7 @@ def _evaluate(ch: _Chunk, psi, phi):
 def _search(ch: _Chunk, phi: np.ndarray, st: IndexSettings):
     """psi_b(phi) (rad), limit code/leg at each azimuth and the scan's LLI; arrays (d, nphi)."""
     d = ch.L.shape[0]
-    psi_max = ch.mech.psi_search_max
+    psi_max = ch.psi_search_max
     step = math.radians(st.psi_scan_step_deg)
     k = math.ceil(psi_max / step - 1e-9)
     psi_grid = np.minimum(np.arange(k + 1) * step, psi_max)  # (K,)
@@ -375,7 +385,7 @@ def _lsi(ch: _Chunk, psi, phi):
     """LSI (kN/um) at poses (d, m)."""
     v, length, n, _ = ch.legs(psi, phi)
     c = (v[0] * n[0][..., None] + v[1] * n[1][..., None] + v[2] * n[2][..., None]) / length
-    return np.sum(ch.mech.leg_rigidity / length * c * c, axis=-1) / N_PER_MM_PER_KN_PER_UM
+    return np.sum(ch.leg_rigidity / length * c * c, axis=-1) / N_PER_MM_PER_KN_PER_UM
 
 
 def _indices_chunk(mech: Mechanism, st: IndexSettings):
@@ -421,17 +431,22 @@ def _indices_chunk(mech: Mechanism, st: IndexSettings):
     return np.rad2deg(wsi), gsi, gli, limit, limit_phi, limit_leg
 
 
-def compute_indices(designs, rig: Rig | None = None, settings: IndexSettings | None = None) -> Indices:
+def compute_indices(
+    designs, rig: Rig | None = None, settings: IndexSettings | None = None, *, rig_arrays=None
+) -> Indices:
     """WSI, GSI, GLI and the WSI limit of one design or a batch of designs (SPEC §5).
 
     Parameters
     ----------
     designs : Design, array_like (..., 5) or Mechanism
-        Genes in SPEC units, or a prepared mechanism (then ``rig`` is ignored; its joints are
-        used as they are, and a mechanism marked ``symmetric=False`` is searched over the
-        full circle).
+        Genes in SPEC units, or a prepared mechanism (then ``rig`` and ``rig_arrays`` are
+        ignored; its joints are used as they are, and a mechanism marked ``symmetric=False``
+        is searched over the full circle).
     rig : Rig, optional
     settings : IndexSettings, optional
+    rig_arrays : mapping of str to array_like, optional
+        Rig parameters that differ design by design, as for
+        :func:`~hexaload.model.geometry.mechanism`.
 
     Returns
     -------
@@ -439,17 +454,19 @@ def compute_indices(designs, rig: Rig | None = None, settings: IndexSettings | N
         Arrays of the designs' batch shape.
     """
     st = IndexSettings() if settings is None else settings
-    mech = designs if isinstance(designs, Mechanism) else mechanism(designs, rig)
+    mech = designs if isinstance(designs, Mechanism) else mechanism(designs, rig, rig_arrays=rig_arrays)
     if st.use_symmetry and not mech.symmetric:
         st = st.model_copy(update={"use_symmetry": False})
     shape = mech.batch_shape
     n = int(np.prod(shape, dtype=int))
     flat = mech.reshape(n)
     out = [np.empty(n) for _ in range(6)]
-    for start in range(0, n, st.chunk_size):
-        sub = flat[start : start + st.chunk_size]
+    uniform_rig = bool((flat.rig_values == flat.rig_values[:1]).all()) if n else True
+    chunk = st.chunk_size if uniform_rig else 1
+    for start in range(0, n, chunk):
+        sub = flat[start : start + chunk]
         for arr, val in zip(out, _indices_chunk(sub, st), strict=True):
-            arr[start : start + st.chunk_size] = val
+            arr[start : start + chunk] = val
     wsi, gsi, gli, limit, lphi, lleg = (a.reshape(shape) for a in out)
     return Indices(wsi, gsi, gli, limit.astype(int), lphi, lleg.astype(int))
 

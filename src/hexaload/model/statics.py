@@ -55,9 +55,23 @@ def wrench_from_leg_forces(J, forces) -> np.ndarray:
     return np.einsum("...ji,...j->...i", np.asarray(J, dtype=float), np.asarray(forces, dtype=float))
 
 
+def _per_leg(mech: Mechanism, values: np.ndarray, legs: np.ndarray) -> np.ndarray:
+    """A per-design array ``D`` shaped to broadcast against leg quantities ``D + P + (6,)``."""
+    pose_ndim = legs.ndim - 1 - len(mech.batch_shape)
+    if pose_ndim < 0:
+        raise ValueError(
+            f"leg arrays must have shape (D + P + (6,)) with D = {mech.batch_shape}, got shape {legs.shape}"
+        )
+    return expand(np.asarray(values), mech, pose_ndim)[..., None]
+
+
 def leg_stiffnesses(mech: Mechanism, lengths) -> np.ndarray:
-    """Axial leg stiffnesses ``k_i = EA / l_i`` in N/mm, shape ``(..., 6)``."""
-    return mech.leg_rigidity / np.asarray(lengths, dtype=float)
+    """Axial leg stiffnesses ``k_i = EA / l_i`` in N/mm, shape ``(..., 6)``.
+
+    ``lengths`` has shape ``D + P + (6,)``; each design uses its own ``EA``.
+    """
+    lengths = np.asarray(lengths, dtype=float)
+    return _per_leg(mech, mech.leg_rigidity, lengths) / lengths
 
 
 def stiffness_matrix(J, k) -> np.ndarray:
@@ -87,7 +101,7 @@ def stiffness_index(mech: Mechanism, p, R) -> np.ndarray:
     length = np.linalg.norm(v, axis=-1)
     n = np.asarray(R, dtype=float)[..., None, :, 2]
     c = np.sum(v * n, axis=-1) / length
-    return np.sum(mech.leg_rigidity / length * c * c, axis=-1) / N_PER_MM_PER_KN_PER_UM
+    return np.sum(_per_leg(mech, mech.leg_rigidity, length) / length * c * c, axis=-1) / N_PER_MM_PER_KN_PER_UM
 
 
 def load_index(mech: Mechanism, p, R) -> np.ndarray:
@@ -98,6 +112,6 @@ def load_index(mech: Mechanism, p, R) -> np.ndarray:
     J = jacobian(mech, p, R)
     R = np.asarray(R, dtype=float)
     pd = _pose_ndim(mech, np.asarray(p, dtype=float))
-    f = expand(np.broadcast_to(mech.test_force, mech.batch_shape), mech, pd)
+    f = expand(np.asarray(mech.test_force), mech, pd)
     F = leg_forces(J, rod_wrench(R[..., :, 2], f))
     return f / np.max(np.abs(F), axis=-1)

@@ -20,6 +20,8 @@ __all__ = [
     "INDEX_UNITS",
     "OBJECTIVES",
     "OBJECTIVE_LABELS",
+    "RIG_PARAMETER_NAMES",
+    "RIG_PARAMETER_UNITS",
 ]
 
 #: Names of the five genes, in the order of the design vector (SPEC §1).
@@ -58,3 +60,29 @@ OBJECTIVE_LABELS: dict[str, str] = INDEX_LABELS
 
 #: Columns that ``evaluate_designs`` returns: the indices and what limits the WSI.
 INDEX_COLUMNS: tuple[str, ...] = (*INDEX_NAMES, "wsi_limit", "limit_azimuth_deg", "limit_leg")
+
+#: The numeric rig parameters (SPEC §1), in this order; each may differ design by design in a
+#: design study (SPEC §5a). ``loading_side`` is not numeric and stays one value per rig.
+RIG_PARAMETER_NAMES: tuple[str, ...] = (
+    "base_radius",
+    "dead_length",
+    "home_fraction",
+    "u_joint_max",
+    "s_joint_max",
+    "leg_rigidity",
+    "test_force",
+    "min_inverse_condition",
+    "psi_search_max",
+)
+#: Units of the numeric rig parameters (``""``: dimensionless).
+RIG_PARAMETER_UNITS: dict[str, str] = {
+    "base_radius": "mm",
+    "dead_length": "mm",
+    "home_fraction": "",
+    "u_joint_max": "deg",
+    "s_joint_max": "deg",
+    "leg_rigidity": "N",
+    "test_force": "N",
+    "min_inverse_condition": "",
+    "psi_search_max": "deg",
+}
