@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from hexaload.model import (
     LIMIT_NAMES,
     Design,
+    jacobian,
     IndexSettings,
     Rig,
     check_poses,
@@ -21,7 +22,10 @@ from hexaload.model import (
     stiffness_index,
     workspace_boundary,
 )
-from hexaload.model.indices import _Chunk, _evaluate
+from hexaload.model.feasibility import inverse_condition, normalised_jacobian
+from hexaload.model.indices import evaluate_loading_poses
+from hexaload.model.registry import INDICES
+from hexaload.model.statics import leg_forces, rod_wrench
 from tests.conftest import design_strategy, random_designs
 
 
@@ -48,7 +52,7 @@ def test_fast_feasibility_matches_check_poses(rng, threshold):
     mech = mechanism(designs, rig)
     psi = rng.uniform(0, np.deg2rad(60), (6, 400))
     phi = rng.uniform(0, 2 * np.pi, (6, 400))
-    code, leg, _ = _evaluate(_Chunk(mech), psi, phi)
+    code, leg, _ = evaluate_loading_poses(mech, psi, phi)
     rep = check_poses(mech, *loading_pose(mech, psi, phi))
     expected = first_violation(rep.violations)
     np.testing.assert_array_equal(code, expected)
@@ -208,12 +212,13 @@ def test_gsi_gli_converge_to_dense_reference(name):
 def test_batch_equals_one_by_one(rng):
     X = random_designs(rng, 11).reshape(11, 5)
     batch = compute_indices(X, settings=IndexSettings(chunk_size=4))
+    fields = [f for f in batch.__dataclass_fields__]
     for i in [0, 3, 10]:
         one = compute_indices(X[i])
         # bit-identical: a design's indices do not depend on the batch it is evaluated in
-        assert batch.wsi_deg[i] == one.wsi_deg
-        assert batch.gsi_kn_per_um[i] == one.gsi_kn_per_um
-        assert batch.gli[i] == one.gli
+        for f in fields:
+            a, b = getattr(batch, f)[i], getattr(one, f)
+            assert a == b or (np.isnan(a) and np.isnan(b)), (i, f)
     two_d = compute_indices(X[:10].reshape(2, 5, 5))
     assert two_d.wsi_deg.shape == (2, 5)
     np.testing.assert_array_equal(two_d.wsi_deg.ravel(), batch.wsi_deg[:10])
@@ -225,3 +230,109 @@ def test_indices_are_finite_and_in_range(side, x):
     assert 0.0 <= res.wsi_deg <= 60.0
     assert np.isfinite(res.gsi_kn_per_um) and res.gsi_kn_per_um > 0
     assert 0.0 < res.gli <= 6.0 + 1e-9  # at best every leg is vertical: LLI = 6
+
+
+# ---------------------------------------------------------------------------------------------
+# the design-study indices of SPEC §5a
+
+
+def reference_cap_extremes(x, rig, wsi_deg, n_psi=101, n_phi=721):
+    """Peak leg force, min LSI and min inverse condition over a dense polar grid of the cap
+    (the batched numpy statics and check_poses' inverse condition, not the search kernel)."""
+    mech = mechanism(x, rig)
+    psi = np.deg2rad(np.linspace(0, wsi_deg, n_psi))
+    phi = np.linspace(0, 2 * np.pi, n_phi, endpoint=False)
+    P, F = np.meshgrid(psi, phi, indexing="ij")
+    p, R = loading_pose(mech, P, F)
+    J = jacobian(mech, p, R)
+    forces = leg_forces(J, rod_wrench(R[..., :, 2], rig.test_force))
+    return {
+        "peak_leg_force_n": np.abs(forces).max(),
+        "min_lsi_kn_per_um": stiffness_index(mech, p, R).min(),
+        "min_inverse_condition": inverse_condition(normalised_jacobian(mech, J, 2)).min(),
+    }
+
+
+SINGULAR_RIG = Rig(
+    base_radius=400.0, loading_side="outboard", min_inverse_condition=0.1, u_joint_max=80.0, s_joint_max=90.0,
+    dead_length=150.0,
+)
+
+
+@pytest.mark.parametrize("rig", [Rig(), SINGULAR_RIG], ids=["default-rig", "singular-rig"])
+@pytest.mark.parametrize("x", [(300, 25, 25, 0.9, 350), (300, 26.34, 27.22, 0.84, 378.15), (900, 25, 25, 0.9, 350)],
+                         ids=["baseline", "paper-optimum", "outside-the-box"])
+def test_study_indices_converge_to_dense_reference(x, rig):
+    """Each index within the accuracy its registry entry declares."""
+    res = compute_indices(np.array(x, dtype=float), rig)
+    assert res.wsi_deg > 0
+    ref = reference_cap_extremes(np.array(x, dtype=float), rig, float(res.wsi_deg))
+    for key, value in ref.items():
+        assert getattr(res, key) == pytest.approx(value, rel=INDICES[key].rel_accuracy), key
+
+
+def test_study_indices_of_random_designs_against_dense_reference(rng):
+    X = random_designs(rng, 4)
+    res = compute_indices(X, SINGULAR_RIG)
+    for i, x in enumerate(X):
+        if res.wsi_deg[i] == 0:
+            continue
+        ref = reference_cap_extremes(x, SINGULAR_RIG, float(res.wsi_deg[i]))
+        for key, value in ref.items():
+            assert getattr(res, key)[i] == pytest.approx(value, rel=INDICES[key].rel_accuracy), (i, key)
+
+
+def test_peak_leg_force_is_test_force_over_gli(rng):
+    """SPEC §5a: peak = f / GLI, to rounding, whatever each design's test force."""
+    X = random_designs(rng, 20)
+    forces = rng.uniform(1e3, 5e4, 20)
+    res = compute_indices(X, Rig(), rig_arrays={"test_force": forces})
+    ok = res.wsi_deg > 0
+    assert ok.sum() >= 15
+    np.testing.assert_allclose(res.peak_leg_force_n[ok], forces[ok] / res.gli[ok], rtol=1e-14)
+    # and the cap holds the pose of the peak: LLI there is GLI (the peak is no larger than any
+    # pose of a dense grid allows, and the dense grid's peak is no larger than f / GLI)
+    i = int(np.flatnonzero(ok)[0])
+    ref = reference_cap_extremes(X[i], Rig(test_force=float(forces[i])), float(res.wsi_deg[i]))
+    assert ref["peak_leg_force_n"] == pytest.approx(res.peak_leg_force_n[i], rel=INDICES["peak_leg_force_n"].rel_accuracy)
+
+
+def test_min_inverse_condition_meets_the_threshold_where_singularity_binds(rng):
+    """Every pose of the cap is feasible, so the margin is at least the rig's threshold (the
+    boundary ring lies at most half a refinement bracket outside the sampled boundary); where
+    the singularity test ends the WSI, the cap touches the threshold."""
+    X = random_designs(rng, 30)
+    res = compute_indices(X, SINGULAR_RIG)
+    thr = SINGULAR_RIG.min_inverse_condition
+    singular = res.limit == LIMIT_NAMES.index("singular")
+    assert singular.sum() >= 2 and (~singular).sum() >= 2
+    assert (res.min_inverse_condition >= thr * (1 - 1e-3)).all()
+    np.testing.assert_allclose(res.min_inverse_condition[singular], thr, rtol=1e-3)
+    assert (res.min_inverse_condition[~singular] > thr).all()
+
+
+def test_home_height_by_hand():
+    rig = Rig()
+    res = compute_indices(Design.from_name("baseline"), rig)
+    R_, r_ = rig.base_radius, 0.9 * rig.base_radius
+    d = np.sqrt(R_**2 + r_**2 - 2 * R_ * r_ * np.cos(np.deg2rad(60.0 - 25.0)))
+    l_home = 350 + rig.dead_length + rig.home_fraction * 350
+    assert res.home_height_mm == pytest.approx(np.sqrt(l_home**2 - d**2), rel=INDICES["home_height_mm"].rel_accuracy)
+
+
+def test_study_indices_are_nan_without_a_cap():
+    """WSI = 0 (home infeasible): the SPEC §5a indices are NaN, the home height is not; no
+    home pose: everything but WSI (0) is NaN."""
+    rig = Rig(base_radius=400.0, dead_length=150.0, loading_side="outboard", u_joint_max=20.0)
+    res = compute_indices(Design(rod_length=300, theta_platform=25, theta_base=25, radius_ratio=0.9, stroke=300), rig)
+    assert res.wsi_deg == 0 and LIMIT_NAMES[int(res.limit)] == "u_joint"
+    for key in ("peak_leg_force_n", "min_lsi_kn_per_um", "min_inverse_condition"):
+        assert np.isnan(getattr(res, key)), key
+    assert np.isfinite(res.home_height_mm) and np.isfinite(res.gli)
+    nohome = compute_indices(
+        Design(rod_length=300, theta_platform=15, theta_base=15, radius_ratio=1.0, stroke=300),
+        Rig(dead_length=0.0, home_fraction=0.0, base_radius=2000.0),
+    )
+    assert LIMIT_NAMES[int(nohome.limit)] == "no_home_pose" and nohome.wsi_deg == 0
+    for key in ("gsi_kn_per_um", "gli", "peak_leg_force_n", "min_lsi_kn_per_um", "min_inverse_condition", "home_height_mm"):
+        assert np.isnan(getattr(nohome, key)), key

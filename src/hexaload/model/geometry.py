@@ -156,8 +156,11 @@ class Mechanism:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if isinstance(v, np.ndarray) and v.shape[:nd] == self.batch_shape:
-                changes[f.name] = fn(v)
+                changes[f.name] = np.asarray(fn(v))  # an integer index gives 0-d arrays, not scalars
         return dataclasses.replace(self, **changes)
+
+
+_DEFAULT_RIG = Rig()
 
 
 def mechanism(designs, rig: Rig | None = None, *, rig_arrays=None) -> Mechanism:
@@ -181,7 +184,7 @@ def mechanism(designs, rig: Rig | None = None, *, rig_arrays=None) -> Mechanism:
     -------
     Mechanism
     """
-    rig = Rig() if rig is None else rig
+    rig = _DEFAULT_RIG if rig is None else rig
     if isinstance(designs, Design):
         designs = designs.to_array()
     x = check_design_array(designs)

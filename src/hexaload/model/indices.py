@@ -1,38 +1,43 @@
-"""Workspace, stiffness and load-capacity indices WSI, GSI, GLI (SPEC §5), batched over designs.
+"""Indices WSI, GSI, GLI (SPEC §5) and the design-study indices of SPEC §5a, batched over designs.
 
-Method (all choices the SPEC leaves open are written in ``docs/model.md``):
+Method (all choices the SPEC leaves open are written in ``docs/model.md``); the search runs in
+the compiled per-pose kernel :mod:`hexaload.model._kernel`, one design at a time:
 
 * **WSI.** For each azimuth ``phi`` of a grid at most ``phi_step_deg`` apart, the polar angle
-  is scanned from 0 in steps of ``psi_scan_step_deg``; the first infeasible scan point and the
-  last feasible one bracket ``psi_b(phi)``, which is then refined (7 interior samples per
-  pass, keeping the interval before the first infeasible one) to a bracket no wider than
-  ``psi_tol_deg`` and reported as its midpoint. ``WSI = min_phi psi_b(phi)``. By default the
+  is scanned from 0 in steps of ``psi_scan_step_deg``, ring by ring (every azimuth at one
+  ``psi``), up to the first ring that holds an infeasible pose. Only the rays that fail there
+  can hold the minimum; each bracket (last feasible, first infeasible scan point) is refined
+  (7 interior samples per pass, keeping the interval before the first infeasible one; a ray
+  whose bracket lies wholly above another's is dropped) to a width of at most
+  ``psi_tol_deg``, and ``psi_b`` is its midpoint. ``WSI = min_phi psi_b(phi)``. By default the
   grid covers the fundamental sector ``[0, 60 deg]`` only: the joint layout is invariant under
   the 120 deg rotation and the mirror ``y -> -y``, which maps ``phi`` to ``-phi``.
 * **Feasibility** is that of :func:`hexaload.model.feasibility.check_poses`. The singularity
-  test needs ``sigma_min / sigma_max`` of the normalised Jacobian; it is first bounded with the
-  Frobenius norms of ``J_n`` and its inverse (``1/(|J_n|_F |J_n^-1|_F) <= ratio <=
-  6/(|J_n|_F |J_n^-1|_F)``) and the exact SVD is taken only where the bounds straddle the
-  threshold, so decisions are identical to ``check_poses``.
+  test needs ``rho = sigma_min / sigma_max`` of the normalised Jacobian; it is first bounded
+  from ``t = |J_n|_F |J_n^-1|_F`` (``rho + 1/rho + 4 <= t <= 3 (rho + 1/rho)``) and the exact
+  value (one-sided Jacobi SVD) is taken only where the bounds straddle the threshold, so
+  decisions are those of ``check_poses``.
 * **GSI** is the area-weighted mean of LSI over the cap ``psi <= WSI``: Gauss-Legendre nodes
   in ``u = 1 - cos psi`` (area is uniform in ``u``) times the azimuth grid (trapezoid rule,
   exact weights of the mirrored sector).
-* **GLI** is the minimum of LLI over the scan rings inside the cap and the boundary ring
-  ``psi = WSI`` at every grid azimuth.
+* **GLI** is the minimum of LLI over the pose set of the scan rings inside the cap (the pole
+  included) and the boundary ring ``psi = WSI`` at every grid azimuth; the indices of SPEC §5a
+  (peak leg force, min LSI, min inverse condition) are taken over the same set.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from hexaload.model import _kernel
 from hexaload.model.design import Rig
-from hexaload.model.feasibility import CONSTRAINTS, LENGTH_RTOL
+from hexaload.model.feasibility import CONSTRAINTS
 from hexaload.model.geometry import Mechanism, mechanism
-from hexaload.model.statics import N_PER_MM_PER_KN_PER_UM
 
 __all__ = [
     "IndexSettings",
@@ -49,6 +54,7 @@ _CAP = len(CONSTRAINTS)
 _NOHOME = _CAP + 1
 #: Interior sample points per refinement pass of the boundary bracket.
 _SECTIONS = 7
+assert (_kernel._CAP, _kernel._NOHOME, _kernel._SINGULAR) == (_CAP, _NOHOME, CONSTRAINTS.index("singular"))
 
 
 class IndexSettings(BaseModel):
@@ -69,7 +75,8 @@ class IndexSettings(BaseModel):
     use_symmetry : bool
         Search the fundamental sector [0, 60] deg instead of the full circle.
     chunk_size : int
-        Designs evaluated together (bounds memory: about 5 MB per design at the defaults).
+        Designs handed to the compiled kernel per call. The kernel evaluates one design at a
+        time, so this affects neither the results nor (much) the memory.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -102,14 +109,17 @@ class IndexSettings(BaseModel):
 class Indices:
     """Indices of a batch of designs; every field has the designs' batch shape.
 
+    :mod:`hexaload.model.registry` declares each index (unit, sense, accuracy) and reads it
+    from here.
+
     Attributes
     ----------
     wsi_deg : ndarray
-        Workspace index, deg.
+        Workspace index, deg (0 when the home pose is infeasible or absent).
     gsi_kn_per_um : ndarray
-        Global stiffness index, kN/um.
+        Global stiffness index, kN/um (NaN without a home pose; the home pose's LSI when WSI = 0).
     gli : ndarray
-        Global load-carrying index (dimensionless).
+        Global load-carrying index (NaN without a home pose; the home pose's LLI when WSI = 0).
     limit : ndarray of int
         Index into :data:`LIMIT_NAMES` of what bounds the WSI.
     limit_azimuth_deg : ndarray
@@ -117,6 +127,17 @@ class Indices:
         the same limit recurs at +/-120 deg and mirrored).
     limit_leg : ndarray of int
         Leg (1..6) at the limit, 0 when the limit is not a leg constraint.
+    peak_leg_force_n : ndarray
+        Largest ``max_i |F_i|`` over the GLI pose set at the rig's test force, N (= f / GLI);
+        NaN where WSI = 0 or without a home pose (SPEC §5a).
+    min_lsi_kn_per_um : ndarray
+        Smallest LSI over the GLI pose set, kN/um; NaN where WSI = 0.
+    min_inverse_condition : ndarray
+        Smallest ``sigma_min / sigma_max`` of the normalised Jacobian over the GLI pose set;
+        NaN where WSI = 0.
+    home_height_mm : ndarray
+        Height H of the platform centre above the base at home, mm; NaN without a home pose
+        (defined whatever the WSI).
     """
 
     wsi_deg: np.ndarray
@@ -125,316 +146,41 @@ class Indices:
     limit: np.ndarray
     limit_azimuth_deg: np.ndarray
     limit_leg: np.ndarray
+    peak_leg_force_n: np.ndarray
+    min_lsi_kn_per_um: np.ndarray
+    min_inverse_condition: np.ndarray
+    home_height_mm: np.ndarray
 
     def limit_names(self) -> np.ndarray:
         """The limits as strings."""
         return np.asarray(LIMIT_NAMES, dtype=object)[self.limit]
 
 
-# --------------------------------------------------------------------------------------------
-# Fused pose evaluation for the search (mechanism arrays of shape (d,) and poses (d, m)).
-# --------------------------------------------------------------------------------------------
+_DEFAULT_SETTINGS = IndexSettings()
 
 
-class _Chunk:
-    """Per-design arrays of a chunk, shaped for poses of shape ``(d, m)``."""
-
-    def __init__(self, mech: Mechanism):
-        self.mech = mech
-        self.ax = mech.platform_joints[:, None, :, 0]  # (d, 1, 6)
-        self.ay = mech.platform_joints[:, None, :, 1]
-        self.bx = mech.base_joints[:, None, :, 0]
-        self.by = mech.base_joints[:, None, :, 1]
-        self.q = mech.specimen_point[:, None, :]  # (d, 1, 3)
-        self.L = mech.rod_length[:, None]
-        self.lmin = mech.l_min[:, None, None] * (1 - LENGTH_RTOL)
-        self.lmax = mech.l_max[:, None, None] * (1 + LENGTH_RTOL)
-        self.r = mech.platform_radius[:, None, None, None]
-        self.sign = mech.rod_sign
-        self.cu = _uniform(mech.cos_u_max)
-        self.cs = _uniform(mech.cos_s_max)
-        self.threshold = _uniform(mech.min_inverse_condition)
-        self.leg_rigidity = _uniform(mech.leg_rigidity)
-        self.psi_search_max = _uniform(mech.psi_search_max)
-
-    def legs(self, psi, phi):
-        """Leg vectors ``(d, m, 6, 3)`` components, lengths, n and R a_i at poses (d, m)."""
-        c, s = np.cos(psi), np.sin(psi)
-        C, S = np.cos(phi), np.sin(phi)
-        cm1 = c - 1.0
-        # columns of R = Rz(phi) Ry(psi) Rz(-phi)
-        r0 = (1.0 + C * C * cm1, C * S * cm1, -C * s)
-        r1 = (C * S * cm1, 1.0 + S * S * cm1, -S * s)
-        n = (C * s, S * s, c)
-        px = self.q[..., 0] - self.sign * self.L * n[0]
-        py = self.q[..., 1] - self.sign * self.L * n[1]
-        pz = self.q[..., 2] - self.sign * self.L * n[2]
-        ax, ay = self.ax, self.ay
-        rax = ax * r0[0][..., None] + ay * r1[0][..., None]
-        ray = ax * r0[1][..., None] + ay * r1[1][..., None]
-        raz = ax * r0[2][..., None] + ay * r1[2][..., None]
-        vx = rax + px[..., None] - self.bx
-        vy = ray + py[..., None] - self.by
-        vz = raz + pz[..., None]
-        length = np.sqrt(vx * vx + vy * vy + vz * vz)
-        return (vx, vy, vz), length, n, (rax, ray, raz)
-
-    def cheap_codes(self, v, length, n) -> np.ndarray:
-        """Index of the first violated non-singularity constraint, or -1; shape (d, m)."""
-        vx, vy, vz = v
-        with np.errstate(invalid="ignore"):
-            bad = np.stack(
-                [
-                    ~(length >= self.lmin).all(axis=-1),
-                    ~(length <= self.lmax).all(axis=-1),
-                    ~(vz >= self.cu * length).all(axis=-1),
-                    ~(vx * n[0][..., None] + vy * n[1][..., None] + vz * n[2][..., None] >= self.cs * length).all(axis=-1),
-                ],
-                axis=-1,
-            )
-        return np.where(bad.any(axis=-1), np.argmax(bad, axis=-1), -1)
-
-    def cheap_legs(self, v, length, n, code) -> np.ndarray:
-        """Leg (1..6) that violates constraint ``code`` (0 where none)."""
-        vx, vy, vz = v
-        with np.errstate(invalid="ignore"):
-            per_leg = np.stack(
-                [
-                    ~(length >= self.lmin),
-                    ~(length <= self.lmax),
-                    ~(vz >= self.cu * length),
-                    ~(vx * n[0][..., None] + vy * n[1][..., None] + vz * n[2][..., None] >= self.cs * length),
-                ],
-                axis=-2,
-            )  # (d, m, 4, 6)
-        sel = np.take_along_axis(per_leg, np.clip(code, 0, 3)[..., None, None], axis=-2)[..., 0, :]
-        return np.where((code >= 0) & (code < 4), np.argmax(sel, axis=-1) + 1, 0)
-
-    def statics(self, v, length, n, ra, sel):
-        """Singularity flags and LLI at the poses selected by boolean mask ``sel`` (d, m).
-
-        Returns flat arrays over the selected poses: ``singular`` (bool) and ``lli`` (computed
-        whenever the Jacobian can be inverted, singular or not; 0 where it cannot).
-        """
-        if not sel.any():
-            return np.zeros(0, dtype=bool), np.zeros(0)
-        vx, vy, vz = v
-        rax, ray, raz = ra
-        sx, sy, sz = vx / length, vy / length, vz / length
-        r = self.r[..., 0]
-        Jn = np.stack(
-            [sx, sy, sz, (ray * sz - raz * sy) / r, (raz * sx - rax * sz) / r, (rax * sy - ray * sx) / r],
-            axis=-1,
-        )[sel]  # (k, 6, 6)
-        nn = np.stack([np.broadcast_to(x, sel.shape)[sel] for x in n], axis=-1)  # (k, 3)
-        finite = np.isfinite(Jn).all(axis=(-1, -2))
-        Jn = np.where(finite[:, None, None], Jn, np.eye(6))
-        try:
-            inv = np.linalg.inv(Jn)
-            ok = np.isfinite(inv).all(axis=(-1, -2))
-        except np.linalg.LinAlgError:
-            inv, ok = _safe_inv(Jn)
-        inv = np.where(ok[:, None, None], inv, 0.0)
-        if self.threshold > 0:
-            cf = np.sqrt(np.sum(Jn * Jn, axis=(-1, -2)) * np.sum(inv * inv, axis=(-1, -2)))
-            with np.errstate(divide="ignore"):
-                ratio_lb = np.where(ok, 1.0 / cf, 0.0)
-            singular = np.zeros(Jn.shape[0], dtype=bool)
-            undecided = ratio_lb < self.threshold
-            sure_singular = undecided & ok & (6.0 * ratio_lb < self.threshold)
-            singular |= sure_singular | ~ok
-            exact = undecided & ~sure_singular & ok
-            if exact.any():
-                sv = np.linalg.svd(Jn[exact], compute_uv=False)
-                singular[exact] = ~(sv[:, -1] >= self.threshold * sv[:, 0])
-        else:
-            singular = ~ok
-        singular |= ~finite
-        # Leg forces for W = (n, 0): F_i = sum_j inv[j, i] n_j (first three rows of J^-1 = Jn^-1)
-        F = np.einsum("kji,kj->ki", inv[:, :3, :], nn)
-        with np.errstate(divide="ignore"):
-            lli = np.where(ok & finite, 1.0 / np.max(np.abs(F), axis=-1), 0.0)
-        return singular, lli
-
-
-def _uniform(values) -> float:
-    """The single value of a per-design rig array of a chunk (chunks share their rig values)."""
-    v = np.asarray(values).ravel()
-    if v.size and not (v == v[0]).all():
-        raise AssertionError("a chunk of the index search must share its rig values")
-    return float(v[0])
-
-
-def _safe_inv(Jn):
-    """Inverse of a batch that contains exactly singular matrices (those are flagged)."""
-    inv = np.zeros_like(Jn)
-    ok = np.zeros(Jn.shape[0], dtype=bool)
-    sv = np.linalg.svd(Jn, compute_uv=False)
-    good = sv[:, -1] > 1e-14 * sv[:, 0]
-    if good.any():
-        inv[good] = np.linalg.inv(Jn[good])
-        ok[good] = True
-    return inv, ok
-
-
-def _evaluate(ch: _Chunk, psi, phi):
-    """Full feasibility code (-1 feasible), violating leg and LLI at poses (d, m)."""
-    v, length, n, ra = ch.legs(psi, phi)
-    code = ch.cheap_codes(v, length, n)
-    leg = ch.cheap_legs(v, length, n, code)
-    sel = code < 0
-    singular, lli_sel = ch.statics(v, length, n, ra, sel)
-    code = code.copy()
-    c_sel = code[sel]
-    c_sel[singular] = len(CONSTRAINTS) - 1
-    code[sel] = c_sel
-    lli = np.full(code.shape, np.nan)
-    lli[sel] = lli_sel
-    return code, leg, lli
-
-
-def _search(ch: _Chunk, phi: np.ndarray, st: IndexSettings):
-    """psi_b(phi) (rad), limit code/leg at each azimuth and the scan's LLI; arrays (d, nphi)."""
-    d = ch.L.shape[0]
-    psi_max = ch.psi_search_max
+@functools.lru_cache(maxsize=32)
+def _search_arrays(st: IndexSettings) -> tuple:
+    """The kernel's settings arrays (read-only, cached per settings): azimuths (rad) and their
+    weights, Gauss-Legendre nodes and weights, scan step (rad), refinement passes and the
+    interior fractions of a pass."""
+    phi = np.ascontiguousarray(st.azimuths())
+    wphi = np.ascontiguousarray(st.azimuth_weights())
+    gx, gw = np.polynomial.legendre.leggauss(st.gsi_nodes)
     step = math.radians(st.psi_scan_step_deg)
-    k = math.ceil(psi_max / step - 1e-9)
-    psi_grid = np.minimum(np.arange(k + 1) * step, psi_max)  # (K,)
-    nphi = phi.size
-    K = psi_grid.size
-    PSI = np.broadcast_to(psi_grid[None, None, :], (d, nphi, K)).reshape(d, -1)
-    PHI = np.broadcast_to(phi[None, :, None], (d, nphi, K)).reshape(d, -1)
-    v, length, n, ra = ch.legs(PSI, PHI)
-    code = ch.cheap_codes(v, length, n).reshape(d, nphi, K)
-    # only poses before the first cheap violation on each ray need the statics
-    bad = code >= 0
-    first_cheap = np.where(bad.any(axis=-1), np.argmax(bad, axis=-1), K)  # (d, nphi)
-    prefix = np.arange(K)[None, None, :] < first_cheap[..., None]
-    singular, lli_sel = ch.statics(v, length, n, ra, prefix.reshape(d, -1))
-    sing = np.zeros((d, nphi, K), dtype=bool)
-    sing[prefix] = singular
-    lli = np.full((d, nphi, K), np.nan)
-    lli[prefix] = lli_sel
-    first_sing = np.where(sing.any(axis=-1), np.argmax(sing, axis=-1), K)
-    first_bad = np.minimum(first_cheap, first_sing)  # (d, nphi)
-
-    # what ends each ray: the first violated constraint at its first bad scan point
-    kb = np.minimum(first_bad, K - 1)
-    lim, leg, _ = _evaluate(ch, psi_grid[kb], np.broadcast_to(phi, (d, nphi)))
-    lim = np.where(first_bad >= K, _CAP, lim)
-    leg = np.where(first_bad >= K, 0, leg)
-
-    # refine the bracket of rays whose first bad point is inside the grid and not the home
-    # pose: each pass samples `_SECTIONS` interior points and keeps the interval before the
-    # first infeasible one (fewer, larger evaluations than bisection; same resolution)
-    inner = (first_bad > 0) & (first_bad < K)
-    lo = psi_grid[np.maximum(first_bad - 1, 0)]
-    hi = psi_grid[np.minimum(first_bad, K - 1)]
     tol = math.radians(st.psi_tol_deg)
-    if inner.any():
-        ii = np.nonzero(inner)
-        lo_i, hi_i = lo[ii], hi[ii]
-        lim_i, leg_i = lim[ii], leg[ii]
-        phi_i = phi[ii[1]]
-        k = _SECTIONS
-        frac = np.arange(1, k + 1) / (k + 1)
-        n_iter = max(0, math.ceil(math.log(step / tol) / math.log(k + 1) - 1e-12))
-        rows = np.arange(lo_i.size)
-        for _ in range(n_iter):
-            pts = lo_i[:, None] + (hi_i - lo_i)[:, None] * frac[None, :]  # (n, k)
-            c, lg = _evaluate_flat(ch, np.repeat(ii[0], k), pts.ravel(), np.repeat(phi_i, k))
-            c, lg = c.reshape(-1, k), lg.reshape(-1, k)
-            bad = c >= 0
-            any_bad = bad.any(axis=1)
-            j = np.argmax(bad, axis=1)  # first infeasible sample (0 if none)
-            new_hi = np.where(any_bad, pts[rows, j], hi_i)
-            new_lo = np.where(any_bad, np.where(j > 0, pts[rows, np.maximum(j - 1, 0)], lo_i), pts[:, -1])
-            lim_i = np.where(any_bad, c[rows, j], lim_i)
-            leg_i = np.where(any_bad, lg[rows, j], leg_i)
-            lo_i, hi_i = new_lo, new_hi
-        lo[ii], hi[ii], lim[ii], leg[ii] = lo_i, hi_i, lim_i, leg_i
-    psi_b = np.where(first_bad >= K, psi_max, np.where(first_bad == 0, 0.0, 0.5 * (lo + hi)))
-    return psi_b, lim, leg, lli, psi_grid, first_bad
-
-
-def _evaluate_flat(ch: _Chunk, design_idx, psi, phi):
-    """Evaluate poses given as flat arrays with a design index each; returns (code, leg)."""
-    d = ch.L.shape[0]
-    m = np.bincount(design_idx, minlength=d).max()
-    # scatter into a (d, m) grid padded with the home pose
-    P = np.zeros((d, m))
-    F = np.zeros((d, m))
-    pos = _positions(design_idx, d)
-    P[design_idx, pos] = psi
-    F[design_idx, pos] = phi
-    code, leg, _ = _evaluate(ch, P, F)
-    return code[design_idx, pos], leg[design_idx, pos]
-
-
-def _positions(design_idx, d):
-    """Position of each element within its design group (stable)."""
-    order = np.argsort(design_idx, kind="stable")
-    counts = np.bincount(design_idx, minlength=d)
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    pos = np.empty_like(design_idx)
-    pos[order] = np.arange(design_idx.size) - np.repeat(starts, counts)
-    return pos
-
-
-def _lsi(ch: _Chunk, psi, phi):
-    """LSI (kN/um) at poses (d, m)."""
-    v, length, n, _ = ch.legs(psi, phi)
-    c = (v[0] * n[0][..., None] + v[1] * n[1][..., None] + v[2] * n[2][..., None]) / length
-    return np.sum(ch.leg_rigidity / length * c * c, axis=-1) / N_PER_MM_PER_KN_PER_UM
-
-
-def _indices_chunk(mech: Mechanism, st: IndexSettings):
-    ch = _Chunk(mech)
-    d = mech.batch_shape[0]
-    phi = st.azimuths()
-    wphi = st.azimuth_weights()
-    psi_b, lim, leg, lli, psi_grid, first_bad = _search(ch, phi, st)
-    j = np.argmin(psi_b, axis=1)
-    rows = np.arange(d)
-    wsi = psi_b[rows, j]
-    limit = lim[rows, j]
-    limit_leg = leg[rows, j]
-    limit_phi = np.rad2deg(phi[j])
-    nohome = ~mech.has_home
-    limit = np.where(nohome, _NOHOME, limit)
-    limit_leg = np.where(nohome, 0, limit_leg)
-
-    # GSI: Gauss-Legendre in u = 1 - cos psi on [0, 1 - cos WSI] x azimuth grid
-    x, w = np.polynomial.legendre.leggauss(st.gsi_nodes)
-    umax = 1.0 - np.cos(wsi)  # (d,)
-    u = 0.5 * (x[None, :] + 1.0) * umax[:, None]  # (d, g)
-    psi_nodes = np.arccos(np.clip(1.0 - u, -1.0, 1.0))
-    PSI = np.broadcast_to(psi_nodes[:, :, None], (d, st.gsi_nodes, phi.size)).reshape(d, -1)
-    PHI = np.broadcast_to(phi[None, None, :], (d, st.gsi_nodes, phi.size)).reshape(d, -1)
-    weights = (w[:, None] * wphi[None, :]).reshape(-1) / 2.0
-    lsi = _lsi(ch, PSI, PHI)
-    # area-weighted mean (weights sum to 1); a row-wise sum, not a BLAS matrix-vector product,
-    # so that a design's GSI does not depend on the other designs of its chunk
-    gsi = np.sum(lsi * weights, axis=1)
-
-    # GLI: scan rings strictly inside the cap plus the boundary ring psi = WSI
-    inside = psi_grid[None, None, :] < wsi[:, None, None]
-    lli_in = np.where(inside, lli, np.inf)
-    gli_in = np.min(lli_in.reshape(d, -1), axis=1)
-    ring_psi = np.broadcast_to(wsi[:, None], (d, phi.size))
-    v, length, n, ra = ch.legs(ring_psi, np.broadcast_to(phi, (d, phi.size)))
-    _, lli_b = ch.statics(v, length, n, ra, np.ones((d, phi.size), dtype=bool))
-    lli_b = lli_b.reshape(d, phi.size)
-    gli = np.minimum(gli_in, np.min(lli_b, axis=1))
-    gsi = np.where(nohome, np.nan, gsi)
-    gli = np.where(nohome, np.nan, gli)
-    return np.rad2deg(wsi), gsi, gli, limit, limit_phi, limit_leg
+    k = _SECTIONS
+    n_iter = max(0, math.ceil(math.log(step / tol) / math.log(k + 1) - 1e-12))
+    frac = np.arange(1, k + 1) / (k + 1)
+    for a in (phi, wphi, gx, gw, frac):
+        a.setflags(write=False)
+    return phi, wphi, gx, gw, step, n_iter, frac
 
 
 def compute_indices(
     designs, rig: Rig | None = None, settings: IndexSettings | None = None, *, rig_arrays=None
 ) -> Indices:
-    """WSI, GSI, GLI and the WSI limit of one design or a batch of designs (SPEC §5).
+    """WSI, GSI, GLI, the WSI limit and the indices of SPEC §5a of one design or a batch.
 
     Parameters
     ----------
@@ -451,28 +197,47 @@ def compute_indices(
     Returns
     -------
     Indices
-        Arrays of the designs' batch shape.
+        Arrays of the designs' batch shape. A design's values do not depend on the other
+        designs of the batch (bit for bit).
     """
-    st = IndexSettings() if settings is None else settings
+    st = _DEFAULT_SETTINGS if settings is None else settings
     mech = designs if isinstance(designs, Mechanism) else mechanism(designs, rig, rig_arrays=rig_arrays)
     if st.use_symmetry and not mech.symmetric:
         st = st.model_copy(update={"use_symmetry": False})
     shape = mech.batch_shape
     n = int(np.prod(shape, dtype=int))
-    flat = mech.reshape(n)
-    out = [np.empty(n) for _ in range(6)]
-    uniform_rig = bool((flat.rig_values == flat.rig_values[:1]).all()) if n else True
-    chunk = st.chunk_size if uniform_rig else 1
-    for start in range(0, n, chunk):
-        sub = flat[start : start + chunk]
-        for arr, val in zip(out, _indices_chunk(sub, st), strict=True):
-            arr[start : start + chunk] = val
-    wsi, gsi, gli, limit, lphi, lleg = (a.reshape(shape) for a in out)
-    return Indices(wsi, gsi, gli, limit.astype(int), lphi, lleg.astype(int))
+    phi, wphi, gx, gw, step, n_iter, frac = _search_arrays(st)
+    outf = np.empty((n, _kernel.N_FLOAT_OUT))
+    outi = np.empty((n, _kernel.N_INT_OUT), dtype=np.int64)
+    A, B, P = _kernel.pack_mechanism(mech)
+    for start in range(0, n, st.chunk_size):
+        stop = min(start + st.chunk_size, n)
+        _kernel.indices_batch(
+            A[start:stop], B[start:stop], P[start:stop], phi, wphi, gx, gw, frac, step, n_iter,
+            outf[start:stop], outi[start:stop],
+        )
+    f = outf.reshape(shape + (_kernel.N_FLOAT_OUT,))
+    i = outi.reshape(shape + (_kernel.N_INT_OUT,))
+    limit_azimuth = np.rad2deg(phi[i[..., 1]])
+    return Indices(
+        wsi_deg=np.rad2deg(f[..., 0]),
+        gsi_kn_per_um=f[..., 1].copy(),
+        gli=f[..., 2].copy(),
+        limit=i[..., 0].astype(int),
+        limit_azimuth_deg=limit_azimuth,
+        limit_leg=i[..., 2].astype(int),
+        peak_leg_force_n=f[..., 3].copy(),
+        min_lsi_kn_per_um=f[..., 4].copy(),
+        min_inverse_condition=f[..., 5].copy(),
+        home_height_mm=np.array(mech.home_height, dtype=float),
+    )
 
 
 def workspace_boundary(design, rig: Rig | None = None, phi=None, settings: IndexSettings | None = None):
     """Reachable boundary ``psi_b(phi)`` of one design (SPEC §5), e.g. for Figure 2.
+
+    Every ray is scanned from the pole to its first infeasible scan point and its bracket
+    refined as in :func:`compute_indices`.
 
     Parameters
     ----------
@@ -489,7 +254,7 @@ def workspace_boundary(design, rig: Rig | None = None, phi=None, settings: Index
     limit : ndarray of int, shape (nphi,)
         Index into :data:`LIMIT_NAMES` of the constraint that ends each ray.
     """
-    st = IndexSettings() if settings is None else settings
+    st = _DEFAULT_SETTINGS if settings is None else settings
     if isinstance(design, Mechanism):
         if design.batch_shape != ():
             raise ValueError(f"workspace_boundary takes one design; got a batch of shape {design.batch_shape}")
@@ -498,8 +263,45 @@ def workspace_boundary(design, rig: Rig | None = None, phi=None, settings: Index
         mech = mechanism(np.asarray(design.to_array() if hasattr(design, "to_array") else design)[None, :], rig)
     if phi is None:
         phi = np.deg2rad(np.arange(0.0, 360.0, st.phi_step_deg))
-    phi = np.asarray(phi, dtype=float).ravel()
-    psi_b, lim, _, _, _, _ = _search(_Chunk(mech), phi, st)
+    phi = np.ascontiguousarray(np.asarray(phi, dtype=float).ravel())
+    _, _, _, _, step, n_iter, frac = _search_arrays(st)
+    A, B, P = _kernel.pack_mechanism(mech)
+    psi_b = np.empty((1, phi.size))
+    lim = np.empty((1, phi.size), dtype=np.int64)
+    _kernel.boundary_batch(A, B, P, phi, frac, step, n_iter, psi_b, lim)
+    lim = lim.astype(int)
     if not mech.has_home[0]:
         lim = np.full_like(lim, _NOHOME)
     return psi_b[0], lim[0]
+
+
+def evaluate_loading_poses(mech: Mechanism, psi, phi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The search kernel's decisions at loading poses, for testing it against ``check_poses``.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        Batch shape ``(d,)``.
+    psi, phi : array_like, rad, shape (d, m)
+
+    Returns
+    -------
+    code : ndarray of int, shape (d, m)
+        Index into :data:`CONSTRAINTS` of the first violated constraint, -1 when feasible.
+    leg : ndarray of int, shape (d, m)
+        Leg (1..6) violating that constraint, 0 for none or the singularity.
+    lli : ndarray, shape (d, m)
+        LLI where the cheap (non-singularity) tests pass, NaN elsewhere.
+    """
+    if len(mech.batch_shape) != 1:
+        raise ValueError(f"mech must have a batch shape (d,), got {mech.batch_shape}")
+    psi, phi = np.broadcast_arrays(np.asarray(psi, dtype=float), np.asarray(phi, dtype=float))
+    psi, phi = np.ascontiguousarray(psi), np.ascontiguousarray(phi)
+    if psi.ndim != 2 or psi.shape[0] != mech.batch_shape[0]:
+        raise ValueError(f"psi and phi must have shape ({mech.batch_shape[0]}, m), got {psi.shape}")
+    A, B, P = _kernel.pack_mechanism(mech)
+    code = np.empty(psi.shape, dtype=np.int64)
+    leg = np.empty(psi.shape, dtype=np.int64)
+    lli = np.empty(psi.shape)
+    _kernel.poses_batch(A, B, P, psi, phi, code, leg, lli)
+    return code.astype(int), leg.astype(int), lli

@@ -1,0 +1,844 @@
+"""Compiled per-pose kernel of the index search (numba): WSI, GSI, GLI and the SPEC §5a indices.
+
+This is the one implementation of the search used by :func:`hexaload.model.compute_indices`
+and :func:`hexaload.model.workspace_boundary`; the batched numpy functions of
+:mod:`hexaload.model.feasibility`, :mod:`~hexaload.model.statics` and the dense-grid tests are
+its independent references. Everything here is single-threaded and evaluates one design at a
+time, so a design's results never depend on the other designs of a batch.
+
+Per-design inputs are packed by :func:`pack_mechanism`: joints ``A`` and ``B`` of shape
+``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _Q2`` of ``P`` (n, 14).
+The arithmetic of the leg vectors and of the cheap tests follows the former numpy search
+operation for operation, so that its decisions (and hence the WSI) are reproduced bit for bit.
+
+Feasibility codes: -1 feasible, 0..4 the index into
+:data:`~hexaload.model.feasibility.CONSTRAINTS` of the first violated constraint; legs 1..6 (0
+when the constraint is not a leg constraint).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from hexaload.model.feasibility import LENGTH_RTOL
+from hexaload.model.geometry import Mechanism
+
+__all__ = [
+    "N_FLOAT_OUT",
+    "N_INT_OUT",
+    "boundary_batch",
+    "indices_batch",
+    "inverse_condition_batch",
+    "pack_mechanism",
+    "poses_batch",
+]
+
+# columns of the per-design parameter array P
+_L = 0  # rod length
+_SL = 1  # rod_sign * rod length
+_R = 2  # platform radius
+_LMIN = 3  # l_min * (1 - LENGTH_RTOL)
+_LMAX = 4  # l_max * (1 + LENGTH_RTOL)
+_CU = 5  # cos u_joint_max
+_CS = 6  # cos s_joint_max
+_THR = 7  # min_inverse_condition
+_EA = 8  # leg rigidity, N
+_F = 9  # test force, N
+_PSIMAX = 10  # psi_search_max, rad
+_Q0 = 11  # specimen point Q (x, y, z); z is NaN without a home pose
+_Q1 = 12
+_Q2 = 13
+_NP = 14
+
+_SINGULAR = 4
+_CAP = 5  # LIMIT_NAMES index of "psi_search_max"
+_NOHOME = 6  # LIMIT_NAMES index of "no_home_pose"
+
+#: Columns of the float output of :func:`indices_batch`: WSI (rad), GSI (kN/um), GLI, peak leg
+#: force (N), min LSI (kN/um), min inverse condition.
+N_FLOAT_OUT = 6
+#: Columns of the integer output: limit code, index of the limit azimuth, limit leg.
+N_INT_OUT = 3
+
+#: Relative margin by which a bound on sigma_min/sigma_max must clear the singularity
+#: threshold before it decides without the exact singular values.
+_BOUND_MARGIN = 1e-12
+#: One-sided Jacobi SVD: columns count as orthogonal when |a_p . a_q| <= tol |a_p| |a_q|.
+_JACOBI_TOL = 1e-14
+#: Sweeps before the first convergence check, and the most sweeps (never reached in tests).
+_JACOBI_MIN_SWEEPS = 4
+_JACOBI_MAX_SWEEPS = 40
+_N_PER_MM_PER_KN_PER_UM = 1e6
+
+#: Compiled once and cached on disk; IEEE division (x / 0 is inf, not an exception).
+_jit = njit(cache=True, error_model="numpy")
+
+
+def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The kernel's inputs of a mechanism, its designs flattened to ``n`` (C order).
+
+    Returns
+    -------
+    A, B : ndarray, shape (n, 6, 3)
+        Platform joints (moving frame) and base joints.
+    P : ndarray, shape (n, 14)
+        Per-design scalars (see the module constants).
+    """
+    flat = lambda v: np.reshape(v, -1)  # noqa: E731
+    L = flat(mech.rod_length)
+    P = np.empty((L.size, _NP))
+    P[:, _L] = L
+    P[:, _SL] = mech.rod_sign * L
+    P[:, _R] = flat(mech.platform_radius)
+    P[:, _LMIN] = flat(mech.l_min) * (1 - LENGTH_RTOL)
+    P[:, _LMAX] = flat(mech.l_max) * (1 + LENGTH_RTOL)
+    P[:, _CU] = flat(mech.cos_u_max)
+    P[:, _CS] = flat(mech.cos_s_max)
+    P[:, _THR] = flat(mech.min_inverse_condition)
+    P[:, _EA] = flat(mech.leg_rigidity)
+    P[:, _F] = flat(mech.test_force)
+    P[:, _PSIMAX] = flat(mech.psi_search_max)
+    P[:, _Q0 : _Q2 + 1] = np.reshape(mech.specimen_point, (-1, 3))
+    A = np.ascontiguousarray(np.reshape(mech.platform_joints, (-1, 6, 3)), dtype=float)
+    B = np.ascontiguousarray(np.reshape(mech.base_joints, (-1, 6, 3)), dtype=float)
+    return A, B, P
+
+
+# ---------------------------------------------------------------------------------------------
+# one pose
+
+
+@_jit
+def _legs(c, s, C, S, a, b, P, V, RA, length, nvec):
+    """Leg vectors ``V``, ``R a_i`` (``RA``), lengths and the direction ``n`` at the pose with
+    ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``."""
+    cm1 = c - 1.0
+    # R = Rz(phi) Ry(psi) Rz(-phi): columns (r00, r10, r20), (r01, r11, r21), n
+    r00 = 1.0 + C * C * cm1
+    r10 = C * S * cm1
+    r20 = -C * s
+    r01 = C * S * cm1
+    r11 = 1.0 + S * S * cm1
+    r21 = -S * s
+    n0 = C * s
+    n1 = S * s
+    n2 = c
+    nvec[0] = n0
+    nvec[1] = n1
+    nvec[2] = n2
+    sl = P[_SL]
+    px = P[_Q0] - sl * n0
+    py = P[_Q1] - sl * n1
+    pz = P[_Q2] - sl * n2
+    for i in range(6):
+        ax = a[i, 0]
+        ay = a[i, 1]
+        az = a[i, 2]
+        rax = ax * r00 + ay * r01 + az * n0
+        ray = ax * r10 + ay * r11 + az * n1
+        raz = ax * r20 + ay * r21 + az * n2
+        vx = rax + px - b[i, 0]
+        vy = ray + py - b[i, 1]
+        vz = raz + pz - b[i, 2]
+        RA[i, 0] = rax
+        RA[i, 1] = ray
+        RA[i, 2] = raz
+        V[i, 0] = vx
+        V[i, 1] = vy
+        V[i, 2] = vz
+        length[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
+
+
+@_jit
+def _cheap(P, V, length, nvec):
+    """First violated non-singularity constraint (-1: none) and its first leg (1..6)."""
+    lmin = P[_LMIN]
+    lmax = P[_LMAX]
+    cu = P[_CU]
+    cs = P[_CS]
+    # the comparisons are written as "not (ok)" so that NaN counts as a violation
+    for i in range(6):
+        if not (length[i] >= lmin):
+            return 0, i + 1
+    for i in range(6):
+        if not (length[i] <= lmax):
+            return 1, i + 1
+    for i in range(6):
+        if not (V[i, 2] >= cu * length[i]):
+            return 2, i + 1
+    n0 = nvec[0]
+    n1 = nvec[1]
+    n2 = nvec[2]
+    for i in range(6):
+        if not (V[i, 0] * n0 + V[i, 1] * n1 + V[i, 2] * n2 >= cs * length[i]):
+            return 3, i + 1
+    return -1, 0
+
+
+@_jit
+def _lsi(P, V, length, nvec):
+    """LSI = sum_i (EA / l_i) (s_i . n)^2 in kN/um."""
+    ea = P[_EA]
+    total = 0.0
+    for i in range(6):
+        c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
+        total += ea / length[i] * c * c
+    return total / _N_PER_MM_PER_KN_PER_UM
+
+
+@_jit
+def _normalised_jacobian(P, V, RA, length, Jn):
+    """``J diag(1, 1, 1, 1/r, 1/r, 1/r)`` into ``Jn``; returns whether every entry is finite."""
+    r = P[_R]
+    finite = True
+    for i in range(6):
+        sx = V[i, 0] / length[i]
+        sy = V[i, 1] / length[i]
+        sz = V[i, 2] / length[i]
+        rax = RA[i, 0]
+        ray = RA[i, 1]
+        raz = RA[i, 2]
+        Jn[i, 0] = sx
+        Jn[i, 1] = sy
+        Jn[i, 2] = sz
+        Jn[i, 3] = (ray * sz - raz * sy) / r
+        Jn[i, 4] = (raz * sx - rax * sz) / r
+        Jn[i, 5] = (rax * sy - ray * sx) / r
+    for i in range(6):
+        for j in range(6):
+            if not math.isfinite(Jn[i, j]):
+                finite = False
+    return finite
+
+
+@_jit
+def _invert(Jn, M, Inv):
+    """Inverse of the 6x6 ``Jn`` into ``Inv`` by Gauss-Jordan elimination with partial pivoting.
+
+    Returns False when a pivot vanishes or the inverse is not finite (``Inv`` then undefined).
+    """
+    for i in range(6):
+        for j in range(6):
+            M[i, j] = Jn[i, j]
+            Inv[i, j] = 1.0 if i == j else 0.0
+    for col in range(6):
+        piv = col
+        best = abs(M[col, col])
+        for row in range(col + 1, 6):
+            v = abs(M[row, col])
+            if v > best:
+                best = v
+                piv = row
+        if not (best > 0.0):
+            return False
+        if piv != col:
+            for j in range(6):
+                t = M[col, j]
+                M[col, j] = M[piv, j]
+                M[piv, j] = t
+                t = Inv[col, j]
+                Inv[col, j] = Inv[piv, j]
+                Inv[piv, j] = t
+        d = 1.0 / M[col, col]
+        for j in range(6):
+            M[col, j] *= d
+            Inv[col, j] *= d
+        for row in range(6):
+            if row != col:
+                f = M[row, col]
+                if f != 0.0:
+                    for j in range(6):
+                        M[row, j] -= f * M[col, j]
+                        Inv[row, j] -= f * Inv[col, j]
+    for i in range(6):
+        for j in range(6):
+            if not math.isfinite(Inv[i, j]):
+                return False
+    return True
+
+
+@_jit
+def _ratio_bounds(Jn, Inv):
+    """Bounds ``lo <= sigma_min/sigma_max <= hi`` from ``t = |Jn|_F |Jn^-1|_F``.
+
+    For 6x6 matrices ``rho + 1/rho + 4 <= t <= 3 (rho + 1/rho)`` (Cauchy-Schwarz and the
+    convexity of the product in each squared singular value), so ``rho`` lies between the
+    smaller roots of ``x + 1/x = t - 4`` and ``x + 1/x = t / 3``. The bounds are widened by a
+    relative margin for rounding.
+    """
+    sa = 0.0
+    sb = 0.0
+    for i in range(6):
+        for j in range(6):
+            sa += Jn[i, j] * Jn[i, j]
+            sb += Inv[i, j] * Inv[i, j]
+    t = math.sqrt(sa * sb)
+    g = t - 4.0
+    lo = 2.0 / (g + math.sqrt(max(g * g - 4.0, 0.0)))
+    g = t / 3.0
+    hi = 2.0 / (g + math.sqrt(max(g * g - 4.0, 0.0)))
+    return lo * (1.0 - _BOUND_MARGIN), min(hi * (1.0 + _BOUND_MARGIN), 1.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# singular values of a batch of 6x6 matrices: one-sided Jacobi, vectorised over the batch
+
+
+@_jit
+def _batch_alloc(m):
+    """Work arrays of :func:`_batch_svd` for up to ``m`` matrices."""
+    return (
+        np.empty((6, 6, m)),  # W: entry (i, j) of matrix k at [i, j, k], orthogonalised in place
+        np.empty((6, m)),  # y = V^T (n, 0), rotated with the columns
+        np.empty((6, m)),  # column norms squared
+        np.empty((5, m)),  # per-pair scratch: |a_p|^2, |a_q|^2, a_p . a_q, cos, sin
+        np.empty(m),  # rho out
+        np.empty(m),  # max |F_i| out
+    )
+
+
+@_jit
+def _batch_put(work, k, Jn, nvec):
+    """Put matrix ``Jn`` and the force direction ``n`` into slot ``k`` of a batch."""
+    W = work[0]
+    y = work[1]
+    for i in range(6):
+        for j in range(6):
+            W[i, j, k] = Jn[i, j]
+    y[0, k] = nvec[0]
+    y[1, k] = nvec[1]
+    y[2, k] = nvec[2]
+    y[3, k] = 0.0
+    y[4, k] = 0.0
+    y[5, k] = 0.0
+
+
+@_jit
+def _column_norms(W, nrm, nb):
+    for j in range(6):
+        for k in range(nb):
+            nrm[j, k] = 0.0
+        for i in range(6):
+            for k in range(nb):
+                nrm[j, k] += W[i, j, k] * W[i, j, k]
+
+
+@_jit
+def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
+    """One-sided Jacobi sweeps over the first ``nb`` matrices of ``work``, with a convergence
+    check before every sweep from ``min_sweeps`` on, and at most ``max_sweeps`` sweeps.
+
+    On return the column norms ``work[2]`` are current if a check ran last, and ``work[4][k]``
+    is 1 for a matrix whose columns are orthogonal to ``_JACOBI_TOL`` (0 otherwise, or when
+    no check ran).
+    """
+    W, y, nrm, pair, conv, _ = work
+    for k in range(nb):
+        conv[k] = 0.0
+    for sweep in range(max_sweeps + 1):
+        if sweep >= min_sweeps:
+            _column_norms(W, nrm, nb)
+            for k in range(nb):
+                conv[k] = 1.0
+            for p in range(5):
+                for q in range(p + 1, 6):
+                    for k in range(nb):
+                        pair[2, k] = 0.0
+                    for i in range(6):
+                        for k in range(nb):
+                            pair[2, k] += W[i, p, k] * W[i, q, k]
+                    for k in range(nb):
+                        ok = abs(pair[2, k]) <= _JACOBI_TOL * math.sqrt(nrm[p, k] * nrm[q, k])
+                        conv[k] = conv[k] if ok else 0.0
+            done = True
+            for k in range(nb):
+                done = done and conv[k] == 1.0
+            if done or sweep == max_sweeps:
+                return
+        for p in range(5):
+            for q in range(p + 1, 6):
+                for k in range(nb):
+                    pair[0, k] = 0.0
+                    pair[1, k] = 0.0
+                    pair[2, k] = 0.0
+                for i in range(6):
+                    for k in range(nb):
+                        up = W[i, p, k]
+                        uq = W[i, q, k]
+                        pair[0, k] += up * up
+                        pair[1, k] += uq * uq
+                        pair[2, k] += up * uq
+                for k in range(nb):
+                    # rotation that zeroes a_p . a_q: tan = sign(h) g / (|h| + r) with g = a_p . a_q,
+                    # h = (|a_q|^2 - |a_p|^2) / 2, r = sqrt(h^2 + g^2); cos = sqrt((r + |h|) / 2r)
+                    g = pair[2, k]
+                    h = 0.5 * (pair[1, k] - pair[0, k])
+                    ah = abs(h)
+                    r = math.sqrt(h * h + g * g)
+                    inv = 1.0 / math.sqrt(2.0 * r * (r + ah))
+                    zero = g == 0.0
+                    pair[3, k] = 1.0 if zero else (r + ah) * inv
+                    pair[4, k] = 0.0 if zero else math.copysign(1.0, h) * g * inv
+                for i in range(6):
+                    for k in range(nb):
+                        c = pair[3, k]
+                        sn = pair[4, k]
+                        up = W[i, p, k]
+                        uq = W[i, q, k]
+                        W[i, p, k] = c * up - sn * uq
+                        W[i, q, k] = sn * up + c * uq
+                for k in range(nb):
+                    c = pair[3, k]
+                    sn = pair[4, k]
+                    yp = y[p, k]
+                    yq = y[q, k]
+                    y[p, k] = c * yp - sn * yq
+                    y[q, k] = sn * yp + c * yq
+
+
+@_jit
+def _batch_svd(work, nb, spare):
+    """``rho = sigma_min / sigma_max`` and ``max_i |F_i|`` for ``Jn^T F = (n, 0)`` of the first
+    ``nb`` matrices held in ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`).
+
+    One-sided (Hestenes) Jacobi: plane rotations from the right, ``Jn V = W``, until every pair
+    of columns of ``W`` is orthogonal to ``_JACOBI_TOL`` (checked on the columns themselves);
+    the singular values are the column norms, to high relative accuracy. With ``Jn = W V^T``,
+    ``F = W diag(|w_j|^-2) V^T (n, 0)``; ``y = V^T (n, 0)`` is rotated along with the columns,
+    so ``V`` itself is never formed. Every loop over the batch is innermost, so the compiler
+    vectorises it. The batch runs ``_JACOBI_MIN_SWEEPS`` sweeps; the few matrices that need
+    more continue one by one in ``spare`` (a work of size >= 1, not ``work`` itself). A matrix
+    with a zero singular value gets ``rho = 0`` and ``max |F| = inf``.
+    """
+    W, y, nrm, pair, rho, fmax = work
+    if nb == 0:
+        return
+    if nb == 1:
+        _jacobi_sweeps(work, 1, _JACOBI_MIN_SWEEPS, _JACOBI_MAX_SWEEPS)
+        if rho[0] != 1.0:
+            _column_norms(W, nrm, 1)
+    else:
+        _jacobi_sweeps(work, nb, _JACOBI_MIN_SWEEPS, _JACOBI_MIN_SWEEPS)
+        W1, y1, nrm1 = spare[0], spare[1], spare[2]
+        for k in range(nb):
+            if rho[k] == 1.0:
+                continue
+            for i in range(6):
+                y1[i, 0] = y[i, k]
+                for j in range(6):
+                    W1[i, j, 0] = W[i, j, k]
+            _jacobi_sweeps(spare, 1, 0, _JACOBI_MAX_SWEEPS)
+            if spare[4][0] != 1.0:
+                _column_norms(W1, nrm1, 1)
+            for i in range(6):
+                y[i, k] = y1[i, 0]
+                nrm[i, k] = nrm1[i, 0]
+                for j in range(6):
+                    W[i, j, k] = W1[i, j, 0]
+    for k in range(nb):
+        smax = 0.0
+        smin = math.inf
+        for j in range(6):
+            smax = max(smax, nrm[j, k])
+            smin = min(smin, nrm[j, k])
+        rho[k] = math.sqrt(smin / smax) if smax > 0.0 else 0.0
+        if not (smin > 0.0):
+            fmax[k] = math.inf
+            continue
+        f = 0.0
+        for i in range(6):
+            fi = 0.0
+            for j in range(6):
+                fi += W[i, j, k] * (y[j, k] / nrm[j, k])
+            f = max(f, abs(fi))
+        fmax[k] = f
+
+
+@_jit
+def _scalar_work():
+    """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6)."""
+    return (
+        np.empty((6, 3)),
+        np.empty((6, 3)),
+        np.empty(6),
+        np.empty(3),
+        np.empty((6, 6)),
+        np.empty((6, 6)),
+        np.empty((6, 6)),
+    )
+
+
+@_jit
+def _singular_jn(thr, Jn, nvec, M, Inv, batch1):
+    """Singularity test of a finite normalised Jacobian ``Jn``.
+
+    The ratio is bounded from the Frobenius norms of ``Jn`` and its inverse; the exact value
+    (one-sided Jacobi on a batch of one) decides only where the bounds straddle the threshold.
+    Same decision as ``not (rho >= threshold)`` with the exact ``rho`` (0 for a matrix that
+    cannot be inverted).
+    """
+    if not _invert(Jn, M, Inv):
+        return not (0.0 >= thr)
+    lo, hi = _ratio_bounds(Jn, Inv)
+    if lo >= thr:
+        return False
+    if hi < thr:
+        return True
+    _batch_put(batch1, 0, Jn, nvec)
+    _batch_svd(batch1, 1, batch1)
+    return not (batch1[4][0] >= thr)
+
+
+@_jit
+def _singular_one(P, sw, batch1):
+    """Singularity test at the pose whose legs are in ``sw`` (the cheap tests passed)."""
+    V, RA, length, nvec, Jn, M, Inv = sw
+    if not _normalised_jacobian(P, V, RA, length, Jn):
+        return not (0.0 >= P[_THR])
+    return _singular_jn(P[_THR], Jn, nvec, M, Inv, batch1)
+
+
+@_jit
+def _code(c, s, C, S, a, b, P, sw, batch1):
+    """Full feasibility code and leg at one pose (the statics only when the cheap tests pass)."""
+    V, RA, length, nvec = sw[0], sw[1], sw[2], sw[3]
+    _legs(c, s, C, S, a, b, P, V, RA, length, nvec)
+    code, leg = _cheap(P, V, length, nvec)
+    if code >= 0:
+        return code, leg
+    if _singular_one(P, sw, batch1):
+        return _SINGULAR, 0
+    return -1, 0
+
+
+@_jit
+def _scan_length(psi_max, step):
+    return int(math.ceil(psi_max / step - 1e-9)) + 1
+
+
+@_jit
+def _scan_angle(i, step, psi_max):
+    return min(i * step, psi_max)
+
+
+@_jit
+def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
+    """One pass of the bracket refinement of a ray: sample ``frac`` of [lo, hi] in order and
+    keep the interval before the first infeasible sample.
+
+    A feasible sample above ``cutoff`` ends the pass early: the ray's final bracket then lies
+    wholly above ``cutoff`` (pass ``inf`` to refine fully). Returns ``(lo, hi, code, leg,
+    above)`` with ``above`` True in that case.
+    """
+    width = hi - lo
+    prev = lo
+    for m in range(frac.size):
+        pt = lo + width * frac[m]
+        c, lg = _code(math.cos(pt), math.sin(pt), C, S, a, b, P, sw, batch1)
+        if c >= 0:
+            return prev, pt, c, lg, False
+        if pt > cutoff:
+            return pt, hi, code, leg, True
+        prev = pt
+    return prev, hi, code, leg, prev > cutoff
+
+
+# ---------------------------------------------------------------------------------------------
+# one design
+
+
+@_jit
+def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, outf, outi):
+    nphi = cphi.size
+    V, RA, length, nvec, Jn, M, Inv = sw
+    rho_b = batch[4]
+    fmax_b = batch[5]
+    for j in range(N_FLOAT_OUT):
+        outf[j] = math.nan
+    outi[0] = _NOHOME
+    outi[1] = 0
+    outi[2] = 0
+    if not math.isfinite(P[_Q2]):
+        outf[0] = 0.0
+        return
+    psi_max = P[_PSIMAX]
+    thr = P[_THR]
+    K = _scan_length(psi_max, step)
+
+    # ---- ring scan: ring by ring, up to the first ring that holds an infeasible pose ----------
+    ray_code = np.full(nphi, -1, dtype=np.int64)
+    ray_leg = np.zeros(nphi, dtype=np.int64)
+    ring_fmax = np.zeros(K)  # max_i |F_i| (unit force) over the feasible poses of a ring
+    ring_lsi = np.full(K, math.inf)
+    ring_rho = np.full(K, math.inf)
+    slot = np.empty(nphi, dtype=np.int64)
+    slot_lsi = np.empty(nphi)
+    k_bad = K
+    for kr in range(K):
+        psi = _scan_angle(kr, step, psi_max)
+        c = math.cos(psi)
+        s = math.sin(psi)
+        n_eval = 1 if kr == 0 else nphi  # psi = 0 is the same pose at every azimuth
+        nb = 0
+        any_bad = False
+        for j in range(n_eval):
+            _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec)
+            code, leg = _cheap(P, V, length, nvec)
+            if code >= 0:
+                ray_code[j] = code
+                ray_leg[j] = leg
+                any_bad = True
+            elif _normalised_jacobian(P, V, RA, length, Jn):
+                _batch_put(batch, nb, Jn, nvec)
+                slot[nb] = j
+                slot_lsi[nb] = _lsi(P, V, length, nvec)
+                nb += 1
+            elif not (0.0 >= thr):
+                ray_code[j] = _SINGULAR
+                ray_leg[j] = 0
+                any_bad = True
+        if any_bad:
+            # the last ring scanned: only the decisions are needed, from the cheap bounds
+            W = batch[0]
+            for m in range(nb):
+                for i in range(6):
+                    nvec[i % 3] = batch[1][i % 3, m]
+                    for jj in range(6):
+                        Jn[i, jj] = W[i, jj, m]
+                if _singular_jn(thr, Jn, nvec, M, Inv, batch1):
+                    ray_code[slot[m]] = _SINGULAR
+                    ray_leg[slot[m]] = 0
+            nb = 0
+        _batch_svd(batch, nb, batch1)
+        for m in range(nb):
+            j = slot[m]
+            if not (rho_b[m] >= thr):
+                ray_code[j] = _SINGULAR
+                ray_leg[j] = 0
+                any_bad = True
+            else:
+                ring_fmax[kr] = max(ring_fmax[kr], fmax_b[m])
+                ring_lsi[kr] = min(ring_lsi[kr], slot_lsi[m])
+                ring_rho[kr] = min(ring_rho[kr], rho_b[m])
+        if kr == 0 and any_bad:
+            for j in range(1, nphi):
+                ray_code[j] = ray_code[0]
+                ray_leg[j] = ray_leg[0]
+        if any_bad:
+            k_bad = kr
+            break
+
+    # ---- WSI: refine the rays that fail at the first infeasible ring ---------------------------
+    if k_bad >= K:
+        wsi = psi_max
+        j_min = 0
+        limit = _CAP
+        limit_leg = 0
+    elif k_bad == 0:
+        wsi = 0.0
+        j_min = 0
+        limit = ray_code[0]
+        limit_leg = ray_leg[0]
+    else:
+        lo_b = np.full(nphi, _scan_angle(k_bad - 1, step, psi_max))
+        hi_b = np.full(nphi, _scan_angle(k_bad, step, psi_max))
+        active = ray_code >= 0
+        # A ray whose bracket lies wholly above another ray's cannot hold the minimum (its
+        # midpoint ends above the other's), so it is dropped as soon as a feasible sample lies
+        # above the lowest upper end found so far; ties are kept, so the first azimuth of the
+        # minimum is the same as with every ray refined.
+        best_hi = hi_b[0]
+        for _ in range(n_iter):
+            for j in range(nphi):
+                if not active[j]:
+                    continue
+                if lo_b[j] > best_hi:
+                    active[j] = False
+                    continue
+                lo_b[j], hi_b[j], ray_code[j], ray_leg[j], above = _refine(
+                    a, b, P, cphi[j], sphi[j], lo_b[j], hi_b[j], ray_code[j], ray_leg[j], frac, best_hi, sw, batch1
+                )
+                if above:
+                    active[j] = False
+                else:
+                    best_hi = min(best_hi, hi_b[j])
+        wsi = math.inf
+        j_min = 0
+        for j in range(nphi):
+            if active[j]:
+                mid = 0.5 * (lo_b[j] + hi_b[j])
+                if mid < wsi:
+                    wsi = mid
+                    j_min = j
+        limit = ray_code[j_min]
+        limit_leg = ray_leg[j_min]
+    outf[0] = wsi
+    outi[0] = limit
+    outi[1] = j_min
+    outi[2] = limit_leg
+
+    # ---- GSI: Gauss-Legendre in u = 1 - cos psi times the azimuth grid -------------------------
+    umax = 1.0 - math.cos(wsi)
+    gsi = 0.0
+    for g in range(gx.size):
+        u = 0.5 * (gx[g] + 1.0) * umax
+        psi = math.acos(min(max(1.0 - u, -1.0), 1.0))
+        c = math.cos(psi)
+        s = math.sin(psi)
+        for j in range(nphi):
+            _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec)
+            gsi += _lsi(P, V, length, nvec) * (gw[g] * wphi[j] / 2.0)
+    outf[1] = gsi
+
+    # ---- the GLI pose set: the scan rings inside the cap (the pole included) and the boundary
+    # ring psi = WSI at every azimuth (feasible or not) ------------------------------------------
+    fmax_set = 0.0
+    lsi_min = math.inf
+    rho_min = math.inf
+    for kr in range(min(k_bad, K)):
+        if _scan_angle(kr, step, psi_max) < wsi:
+            fmax_set = max(fmax_set, ring_fmax[kr])
+            lsi_min = min(lsi_min, ring_lsi[kr])
+            rho_min = min(rho_min, ring_rho[kr])
+    c = math.cos(wsi)
+    s = math.sin(wsi)
+    n_eval = 1 if wsi == 0.0 else nphi
+    nb = 0
+    for j in range(n_eval):
+        _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec)
+        lsi_min = min(lsi_min, _lsi(P, V, length, nvec))
+        if _normalised_jacobian(P, V, RA, length, Jn):
+            _batch_put(batch, nb, Jn, nvec)
+            nb += 1
+        else:
+            fmax_set = math.inf
+            rho_min = 0.0
+    _batch_svd(batch, nb, batch1)
+    for m in range(nb):
+        fmax_set = max(fmax_set, fmax_b[m])
+        rho_min = min(rho_min, rho_b[m])
+    outf[2] = 1.0 / fmax_set  # 0 where a Jacobian cannot be inverted
+    if wsi == 0.0:
+        return  # SPEC §5a: the further indices are NaN without a cap
+    outf[3] = P[_F] * fmax_set
+    outf[4] = lsi_min
+    outf[5] = rho_min
+
+
+@_jit
+def indices_batch(A, B, P, phi, wphi, gx, gw, frac, step, n_iter, outf, outi):
+    """Indices of every design of a packed batch, one design after the other.
+
+    Parameters
+    ----------
+    A, B, P : ndarray
+        From :func:`pack_mechanism` (n designs).
+    phi, wphi : ndarray, shape (m,)
+        Azimuth grid (rad) and its quadrature weights (sum 1).
+    gx, gw : ndarray, shape (g,)
+        Gauss-Legendre nodes and weights on [-1, 1].
+    frac : ndarray, shape (7,)
+        Interior sample fractions of a refinement pass.
+    step : float
+        Scan step in psi, rad.
+    n_iter : int
+        Refinement passes.
+    outf : ndarray, shape (n, N_FLOAT_OUT)
+    outi : ndarray of int64, shape (n, N_INT_OUT)
+    """
+    cphi = np.empty(phi.size)
+    sphi = np.empty(phi.size)
+    for j in range(phi.size):
+        cphi[j] = math.cos(phi[j])
+        sphi[j] = math.sin(phi[j])
+    sw = _scalar_work()
+    batch = _batch_alloc(phi.size)
+    batch1 = _batch_alloc(1)
+    for i in range(A.shape[0]):
+        _design_indices(A[i], B[i], P[i], cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, outf[i], outi[i])
+
+
+@_jit
+def boundary_batch(A, B, P, phi, frac, step, n_iter, psi_b, limit):
+    """``psi_b(phi)`` (rad) and the code of the constraint that ends each ray, per design.
+
+    Every ray is scanned from psi = 0 to its first infeasible scan point and refined as in
+    :func:`indices_batch`. Outputs ``psi_b`` (n, m) float and ``limit`` (n, m) int64.
+    """
+    sw = _scalar_work()
+    batch1 = _batch_alloc(1)
+    for i in range(A.shape[0]):
+        a = A[i]
+        b = B[i]
+        p = P[i]
+        psi_max = p[_PSIMAX]
+        K = _scan_length(psi_max, step)
+        for j in range(phi.size):
+            C = math.cos(phi[j])
+            S = math.sin(phi[j])
+            fb = K
+            code = -1
+            leg = 0
+            for kr in range(K):
+                psi = _scan_angle(kr, step, psi_max)
+                code, leg = _code(math.cos(psi), math.sin(psi), C, S, a, b, p, sw, batch1)
+                if code >= 0:
+                    fb = kr
+                    break
+            if fb >= K:
+                psi_b[i, j] = psi_max
+                limit[i, j] = _CAP
+                continue
+            if fb == 0:
+                psi_b[i, j] = 0.0
+                limit[i, j] = code
+                continue
+            lo = _scan_angle(fb - 1, step, psi_max)
+            hi = _scan_angle(fb, step, psi_max)
+            for _ in range(n_iter):
+                lo, hi, code, leg, _ = _refine(a, b, p, C, S, lo, hi, code, leg, frac, math.inf, sw, batch1)
+            psi_b[i, j] = 0.5 * (lo + hi)
+            limit[i, j] = code
+
+
+@_jit
+def poses_batch(A, B, P, psi, phi, code, leg, lli):
+    """Feasibility code, leg and LLI at poses ``(psi, phi)`` of shape (n, m) of n designs.
+
+    LLI is computed wherever the cheap tests pass (singular or not; 0 where the Jacobian
+    cannot be inverted) and NaN elsewhere.
+    """
+    sw = _scalar_work()
+    V, RA, length, nvec, Jn = sw[0], sw[1], sw[2], sw[3], sw[4]
+    batch1 = _batch_alloc(1)
+    for i in range(A.shape[0]):
+        for j in range(psi.shape[1]):
+            c, lg = _code(
+                math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
+                A[i], B[i], P[i], sw, batch1,
+            )
+            lli[i, j] = math.nan
+            if c < 0 or c == _SINGULAR:
+                fmax = math.inf
+                if _normalised_jacobian(P[i], V, RA, length, Jn):
+                    _batch_put(batch1, 0, Jn, nvec)
+                    _batch_svd(batch1, 1, batch1)
+                    fmax = batch1[5][0]
+                lli[i, j] = 1.0 / fmax
+            code[i, j] = c
+            leg[i, j] = lg
+
+
+@_jit
+def inverse_condition_batch(Jn):
+    """``sigma_min / sigma_max`` of matrices ``(k, 6, 6)`` by the kernel's one-sided Jacobi."""
+    n = Jn.shape[0]
+    work = _batch_alloc(max(n, 1))
+    nvec = np.zeros(3)
+    for k in range(n):
+        _batch_put(work, k, Jn[k], nvec)
+    _batch_svd(work, n, _batch_alloc(1))
+    return work[4][:n].copy()
