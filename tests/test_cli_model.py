@@ -81,9 +81,10 @@ def test_evaluate_csv(tmp_path, rng, jobs):
 @pytest.mark.parametrize(
     ("design", "words"),
     [
-        ("300,25,25,0.9,600", ["stroke", "[300, 500]", "600"]),
-        ("300,25,25,1.2,350", ["radius_ratio", "[0.5, 1]", "1.2"]),
-        ("100,25,25,0.9,350", ["rod_length", "[300, 800]", "100"]),
+        ("300,25,25,0.9,-600", ["stroke", "> 0 mm", "-600.0"]),
+        ("300,25,25,0,350", ["radius_ratio", "> 0", "0.0"]),
+        ("-100,25,25,0.9,350", ["rod_length", "> 0 mm", "-100.0"]),
+        ("300,130,25,0.9,350", ["theta_platform", "(0, 120) deg", "130.0"]),
         ("300,25,25,0.9", ["5", "comma-separated"]),
         ("300,25,abc,0.9,350", ["theta_base", "number", "abc"]),
         ("nonsense", ["baseline", "paper-optimum"]),
@@ -136,11 +137,11 @@ def test_bad_designs_csv_non_number_on_line_17(tmp_path):
 def test_bad_designs_csv_out_of_range_row(tmp_path):
     rows = [[300, 25, 25, 0.9, 350]] * 5
     rows = [list(r) for r in rows]
-    rows[2][0] = 900
+    rows[2][0] = -900  # physically invalid (a design outside the paper's box is valid)
     write_designs(tmp_path / "in.csv", rows)
     proc = run("evaluate", "--designs", "in.csv", "--out", "out.csv", cwd=tmp_path, check=False)
     assert proc.returncode == 2
-    assert "line 4" in proc.stderr and "rod_length" in proc.stderr and "900" in proc.stderr
+    assert "line 4" in proc.stderr and "rod_length must be a number > 0 mm, got -900.0" in proc.stderr
     assert not (tmp_path / "out.csv").exists()
 
 

@@ -17,12 +17,13 @@ from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 from hexaload import paper
 from hexaload.io.config import build_model, format_validation_error, read_toml_table
 from hexaload.model.vocabulary import GENE_NAMES, GENE_UNITS, RIG_PARAMETER_NAMES, RIG_PARAMETER_UNITS
-from hexaload.validation import plain
+from hexaload.validation import Interval, plain
 
 __all__ = [
     "BUILTIN_DESIGNS",
     "GENE_BOUNDS",
     "GENE_NAMES",
+    "GENE_VALIDITY",
     "GENE_UNITS",
     "Design",
     "RIG_PARAMETER_NAMES",
@@ -34,11 +35,29 @@ __all__ = [
     "read_designs_csv",
 ]
 
-#: Paper bounds of the genes, shape (5, 2): rows follow :data:`GENE_NAMES`.
+#: The paper's design space, shape (5, 2) (rows follow :data:`GENE_NAMES`): the bounds of its
+#: study (optimiser bounds, sampling box), not a validity rule of the model (SPEC §1); any
+#: design within :data:`GENE_VALIDITY` may be evaluated.
 GENE_BOUNDS: np.ndarray = np.array(
     [[300.0, 800.0], [15.0, 40.0], [15.0, 40.0], [0.5, 1.0], [300.0, 500.0]]
 )
 GENE_BOUNDS.setflags(write=False)
+
+#: Physical validity of each gene (finite numbers in these ranges). In the joint layout of
+#: SPEC §1 the base joints sit at 120k -/+ theta_2/2 and the platform joints at
+#: 120k -/+ (60 - theta_1/2) (k = 0, 1, 2), so going round either circle the gaps between
+#: neighbouring joints alternate between theta (within a pair: B1B2, A2A3, ...) and
+#: 120 - theta (between pairs: B2B3, A1A2, ...). The six joints are distinct and keep their
+#: order (no pair overlaps or swaps) exactly for 0 < theta < 120 deg; at 0 the joints of a pair
+#: coincide, at 120 those of neighbouring pairs do.
+GENE_VALIDITY: dict[str, Interval] = {
+    "rod_length": Interval("number", 0.0, None, "neither", "mm"),
+    "theta_platform": Interval("number", 0.0, 120.0, "neither", "deg"),
+    "theta_base": Interval("number", 0.0, 120.0, "neither", "deg"),
+    "radius_ratio": Interval("number", 0.0, None, "neither"),
+    "stroke": Interval("number", 0.0, None, "neither", "mm"),
+}
+assert tuple(GENE_VALIDITY) == GENE_NAMES and all(GENE_VALIDITY[g].unit == u for g, u in zip(GENE_NAMES, GENE_UNITS))
 
 #: The built-in designs: the paper's ``x_init`` (``baseline``) and ``x_opt`` (``paper-optimum``).
 BUILTIN_DESIGNS: dict[str, tuple[float, ...]] = dict(paper.DESIGNS)
@@ -215,10 +234,39 @@ def check_rig_arrays(rig_arrays: Mapping[str, Any] | None, batch_shape: tuple[in
     return out
 
 
+def _gene_error(gene: str, value: Any) -> str:
+    """The one message form for an invalid gene: name, allowed range and the value."""
+    return f"{gene} must be {GENE_VALIDITY[gene].describe()}, got {plain(value)}"
+
+
+def _valid_genes(X: np.ndarray, j: int) -> np.ndarray:
+    """Which entries of ``X[..., j]`` are valid values of gene ``j`` (finite, in range)."""
+    iv = GENE_VALIDITY[GENE_NAMES[j]]
+    col = X[..., j]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(col)
+        if iv.low is not None:
+            ok &= (col >= iv.low) if iv.closed in ("both", "left") else (col > iv.low)
+        if iv.high is not None:
+            ok &= (col <= iv.high) if iv.closed in ("both", "right") else (col < iv.high)
+    return ok
+
+
+def _check_gene_columns(X: np.ndarray, where) -> None:
+    """Raise for the first invalid gene of rows ``X`` (n, 5); ``where(i)`` prefixes the row."""
+    for j, gene in enumerate(GENE_NAMES):
+        bad = ~_valid_genes(X, j)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(where(i) + _gene_error(gene, float(X[i, j])))
+
+
 class Design(_Frozen):
     """One design vector ``x = [L_rod, theta_1, theta_2, r/R, stroke]`` (SPEC §1).
 
-    Each gene must lie within the paper's bounds (:data:`GENE_BOUNDS`).
+    Each gene must be physically valid (:data:`GENE_VALIDITY`): positive rod length, stroke and
+    radius ratio, joint angles in (0, 120) deg. The paper's box :data:`GENE_BOUNDS` is the
+    design space of its study, not a rule here.
     """
 
     rod_length: float
@@ -229,15 +277,14 @@ class Design(_Frozen):
 
     @field_validator(*GENE_NAMES, mode="before")
     @classmethod
-    def _check_bounds(cls, value: Any, info) -> float:
-        j = GENE_NAMES.index(info.field_name)
-        low, high = GENE_BOUNDS[j]
+    def _check_gene(cls, value: Any, info) -> float:
+        gene = info.field_name
         try:
             x = float(value)
         except (TypeError, ValueError):
-            raise ValueError(_range_error(info.field_name, low, high, GENE_UNITS[j], value)) from None
-        if isinstance(value, bool) or not (low <= x <= high):
-            raise ValueError(_range_error(info.field_name, low, high, GENE_UNITS[j], value))
+            raise ValueError(_gene_error(gene, value)) from None
+        if isinstance(value, bool) or not math.isfinite(x) or not GENE_VALIDITY[gene].contains(x):
+            raise ValueError(_gene_error(gene, value if isinstance(value, bool) else x))
         return x
 
     @classmethod
@@ -291,8 +338,9 @@ def check_design_array(x: Any, *, name: str = "designs") -> np.ndarray:
     Raises
     ------
     ValueError
-        If the last axis is not of length 5, a value is not finite, or a gene lies outside
-        :data:`GENE_BOUNDS`; the message names the gene, the index, the range and the value.
+        If the last axis is not of length 5 or a gene is not physically valid
+        (:data:`GENE_VALIDITY`, NaN and infinities included); the message names the gene, the
+        row, the allowed range and the value.
     """
     arr = np.asarray(x, dtype=float)
     if arr.ndim == 0 or arr.shape[-1] != len(GENE_NAMES):
@@ -301,24 +349,15 @@ def check_design_array(x: Any, *, name: str = "designs") -> np.ndarray:
             f"got shape {arr.shape}"
         )
     flat = arr.reshape(-1, len(GENE_NAMES))
-    for j, gene in enumerate(GENE_NAMES):
-        low, high = GENE_BOUNDS[j]
-        col = flat[:, j]
-        bad = ~((col >= low) & (col <= high))  # also catches NaN
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            where = f" (row {i})" if flat.shape[0] > 1 else ""
-            raise ValueError(
-                f"{name}{where}: " + _range_error(gene, low, high, GENE_UNITS[j], float(col[i]))
-            )
+    _check_gene_columns(flat, lambda i: f"{name} (row {i}): " if flat.shape[0] > 1 else f"{name}: ")
     return arr
 
 
 def read_designs_csv(path) -> np.ndarray:
     """Read designs from a CSV file with one column per gene (:data:`GENE_NAMES`).
 
-    Other columns are ignored. Every value is checked; an error names the file, the line
-    (1 = header), the gene, the allowed range and the value.
+    Other columns are ignored. Every value is checked (:data:`GENE_VALIDITY`); an error names
+    the file, the line (1 = header), the gene, the allowed range and the value.
 
     Returns
     -------
@@ -326,16 +365,9 @@ def read_designs_csv(path) -> np.ndarray:
     """
     from hexaload.io.tables import read_numeric_csv
 
-    cols = read_numeric_csv(path, GENE_NAMES)
+    cols = read_numeric_csv(path, GENE_NAMES, allow_nan=True)  # NaN and inf get the gene message below
     X = np.column_stack([cols[g] for g in GENE_NAMES]) if cols[GENE_NAMES[0]].size else np.zeros((0, 5))
-    for j, gene in enumerate(GENE_NAMES):
-        low, high = GENE_BOUNDS[j]
-        bad = ~((X[:, j] >= low) & (X[:, j] <= high))
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise ValueError(
-                f"{path}, line {i + 2}: " + _range_error(gene, low, high, GENE_UNITS[j], float(X[i, j]))
-            )
+    _check_gene_columns(X, lambda i: f"{path}, line {i + 2}: ")
     if X.shape[0] == 0:
         raise ValueError(f"{path}: no designs (the file has a header but no rows)")
     return X

@@ -22,6 +22,7 @@ __all__ = [
     "OBJECTIVE_LABELS",
     "RIG_PARAMETER_NAMES",
     "RIG_PARAMETER_UNITS",
+    "STUDY_INDEX_NAMES",
 ]
 
 #: Names of the five genes, in the order of the design vector (SPEC §1).
@@ -86,3 +87,12 @@ RIG_PARAMETER_UNITS: dict[str, str] = {
     "min_inverse_condition": "",
     "psi_search_max": "deg",
 }
+
+#: The further full-model indices for design studies (SPEC §5a), after :data:`INDEX_NAMES`;
+#: their units, labels, senses and accuracy are declared in :mod:`hexaload.model.registry`.
+STUDY_INDEX_NAMES: tuple[str, ...] = (
+    "peak_leg_force_n",
+    "min_lsi_kn_per_um",
+    "min_inverse_condition",
+    "home_height_mm",
+)
