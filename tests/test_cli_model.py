@@ -141,7 +141,7 @@ def test_bad_designs_csv_out_of_range_row(tmp_path):
     write_designs(tmp_path / "in.csv", rows)
     proc = run("evaluate", "--designs", "in.csv", "--out", "out.csv", cwd=tmp_path, check=False)
     assert proc.returncode == 2
-    assert "line 4" in proc.stderr and "rod_length must be a number > 0 mm, got -900.0" in proc.stderr
+    assert "line 4" in proc.stderr and "rod_length must be a finite number > 0 mm, got -900.0" in proc.stderr
     assert not (tmp_path / "out.csv").exists()
 
 

@@ -29,16 +29,16 @@ BASE = {"rod_length": 300.0, "theta_platform": 25.0, "theta_base": 25.0, "radius
 
 #: (gene, invalid value, allowed range as the message writes it, value as the message writes it)
 INVALID = [
-    ("rod_length", 0.0, "a number > 0 mm", "0.0"),
-    ("rod_length", -300.0, "a number > 0 mm", "-300.0"),
+    ("rod_length", 0.0, "a finite number > 0 mm", "0.0"),
+    ("rod_length", -300.0, "a finite number > 0 mm", "-300.0"),
     ("theta_platform", 0.0, "a number in (0, 120) deg", "0.0"),
     ("theta_platform", 120.0, "a number in (0, 120) deg", "120.0"),
     ("theta_base", -5.0, "a number in (0, 120) deg", "-5.0"),
     ("theta_base", 150.0, "a number in (0, 120) deg", "150.0"),
-    ("radius_ratio", 0.0, "a number > 0", "0.0"),
-    ("stroke", -1.0, "a number > 0 mm", "-1.0"),
-    ("stroke", np.inf, "a number > 0 mm", "inf"),
-    ("rod_length", np.nan, "a number > 0 mm", "nan"),
+    ("radius_ratio", 0.0, "a finite number > 0", "0.0"),
+    ("stroke", -1.0, "a finite number > 0 mm", "-1.0"),
+    ("stroke", np.inf, "a finite number > 0 mm", "inf"),
+    ("rod_length", np.nan, "a finite number > 0 mm", "nan"),
 ]
 
 
@@ -71,7 +71,7 @@ def test_messages_show_plain_numbers():
     with pytest.raises(ValueError) as err:
         check_design_array(np.array([np.float64(300.0), 25.0, 25.0, 0.9, np.float64(-2.5)]))
     assert "got -2.5" in str(err.value) and "np.float64" not in str(err.value)
-    with pytest.raises(ValueError, match=message("rod_length", "a number > 0 mm", "True")):
+    with pytest.raises(ValueError, match=message("rod_length", "a finite number > 0 mm", "True")):
         Design(**{**BASE, "rod_length": True})
 
 

@@ -10,12 +10,12 @@ from hypothesis import strategies as st
 from hexaload.model import (
     LIMIT_NAMES,
     Design,
-    jacobian,
     IndexSettings,
     Rig,
     check_poses,
     compute_indices,
     first_violation,
+    jacobian,
     load_index,
     loading_pose,
     mechanism,

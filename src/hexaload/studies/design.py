@@ -358,9 +358,9 @@ def _stage_selection(ctx: _Context) -> dict[str, Any]:
                 "genes": space.genes_of(xr),
                 "indices": {n: _json_number(v) for n, v in rv.items()},
                 "change_pct": {
-                    o.index: _json_number(100.0 * (indices[o.index] - rv[o.index]) / abs(rv[o.index]))
-                    if rv[o.index] not in (0.0,) and math.isfinite(rv[o.index]) and indices[o.index] is not None else None
-                    for o in st.objectives
+                    n: _json_number(100.0 * (indices[n] - rv[n]) / abs(rv[n]))
+                    if rv[n] != 0.0 and math.isfinite(rv[n]) and indices[n] is not None else None
+                    for n in _index_names()
                 },
             }
     atomic_write_text(ctx.out / "selected.json", json.dumps(doc, indent=2) + "\n")
