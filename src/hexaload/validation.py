@@ -27,8 +27,11 @@ __all__ = [
     "check_option",
     "check_real",
     "check_seed",
+    "check_size",
     "check_subset",
     "check_type",
+    "format_bytes",
+    "population_bytes",
     "plain",
 ]
 
@@ -208,3 +211,98 @@ def check_type(value: Any, name: str, cls: type | tuple[type, ...], what: str) -
     if not isinstance(value, cls):
         raise ParameterError(name, f"{name} must be {what}, got {type(value).__name__}")
     return value
+
+
+#: Documented upper limits of the size arguments (README, "Limits"); checked before allocating.
+MAX_DESIGNS = 1_000_000  # designs of a sampling run (``hexaload sample --n``)
+MAX_CHUNK = 100_000  # designs per chunk of a sampling run
+MAX_POPULATION = 10_000  # population of every optimiser (--pop)
+MAX_GENERATIONS = 100_000  # generations (--gen)
+MAX_SEEDS = 1_000  # seeds of a comparison study (--seeds)
+MAX_ROUNDS = 100  # refinement rounds
+MAX_SOBOL_N = 2**18  # Sobol' base samples (--sobol-n)
+MAX_MONTE_CARLO = 100_000  # perturbed rigs (tolerance --n), calibration samples
+MAX_POSES = 2_000_000  # grid points of a workspace map
+MAX_CONDITIONS = 100_000  # conditions of a test plan
+MAX_TIMESERIES = 20_000_000  # samples of a simulated time series
+
+def population_bytes(pop_size: float) -> float:
+    """Estimated bytes of one generation of a population of ``pop_size`` (survival dominates)."""
+    return (2 * pop_size) ** 2 + 2 * pop_size * 200
+
+
+def format_bytes(n: float) -> str:
+    """``1536`` -> ``"1.5 KiB"``; binary units, three significant digits."""
+    n = float(n)
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if abs(n) < 1024 or unit == "TiB":
+            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.3g} {unit}"
+        n /= 1024
+    return f"{n:.3g} TiB"  # pragma: no cover
+
+
+def check_size(
+    value: Any,
+    name: str,
+    maximum: int,
+    bytes_per_item: float,
+    *,
+    minimum: int = 1,
+    count: float | None = None,
+    items: str = "items",
+    memory: Any = None,
+) -> int:
+    """A size argument (an integer in ``[minimum, maximum]``) checked before anything is allocated.
+
+    Parameters
+    ----------
+    value : int
+        The argument (a count), or, with ``count``, the argument the count derives from (a step).
+    name : str
+        The parameter's name.
+    maximum : int
+        The documented upper limit of the count.
+    bytes_per_item : float
+        Memory one item takes, for the estimate in the message.
+    minimum : int
+    count : float, optional
+        The number of items ``value`` gives (e.g. grid points of a step); default ``value``
+        itself, which must then be an integer.
+    items : str
+        What is counted (``"designs"``, ``"poses"``).
+    memory : callable, optional
+        ``memory(count)`` -> estimated bytes, when they do not grow linearly
+        (default ``count * bytes_per_item``).
+
+    Returns
+    -------
+    int
+        The count.
+
+    Raises
+    ------
+    ParameterError
+        ``n must be an integer in [1, 1000000] (at most 1000000 designs, about 38.1 MiB),
+        got 1000000000 (about 37.3 GiB)``.
+    """
+    if count is None:
+        n = check_int(value, name, minimum)
+    else:
+        n = count
+    estimate = memory if memory is not None else (lambda k: k * bytes_per_item)
+    if not (isinstance(n, Real) and math.isfinite(float(n))) or n > maximum:
+        limit = f"at most {maximum} {items}, about {format_bytes(estimate(maximum))}"
+        if count is None:
+            text = f"{name} must be an integer in [{minimum}, {maximum}] ({limit})"
+        else:
+            text = f"{name} must give at most {maximum} {items} ({format_bytes(estimate(maximum))})"
+        need = estimate(float(n)) if isinstance(n, Real) and math.isfinite(float(n)) else math.inf
+        got = f"got {plain(value)}"
+        if count is not None:
+            got += f", which gives {_count_text(n)} {items}"
+        raise ParameterError(name, f"{text}, {got} (about {format_bytes(need)})")
+    return int(n)
+
+
+def _count_text(n: float) -> str:
+    return str(int(n)) if float(n).is_integer() and abs(n) < 1e18 else f"{float(n):.3g}"

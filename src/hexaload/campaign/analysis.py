@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +24,7 @@ import numpy as np
 
 from hexaload import paper
 from hexaload.campaign.plan import Conditions
+from hexaload.io.jsonio import dumps
 from hexaload.model.rotations import direction
 
 __all__ = [
@@ -106,13 +106,11 @@ def read_log(path: str | Path, conditions: Conditions, *, skip_bad: bool = False
         Missing file or columns, an empty log, or (without ``skip_bad``) any bad row; the
         message lists every bad row with its line number (the first 20 in full).
     """
+    from hexaload.io.tables import check_unique_columns
+    from hexaload.io.text import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # tolerate a byte-order mark (spreadsheet exports)
-    except OSError as exc:
-        raise ValueError(f"cannot read {path}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not a UTF-8 text file") from None
+    text = read_text(path, what="campaign log")  # a byte-order mark (spreadsheet exports) is accepted
     reader = csv.reader(io.StringIO(text))
     try:
         header = [h.strip() for h in next(reader)]
@@ -120,6 +118,7 @@ def read_log(path: str | Path, conditions: Conditions, *, skip_bad: bool = False
         raise ValueError(f"{path}: the file is empty (expected a header with {', '.join(REQUIRED)})") from None
     except csv.Error as exc:
         raise ValueError(f"{path}, line 1: malformed CSV: {exc}") from None
+    check_unique_columns(header, path)
     missing = [c for c in REQUIRED if c not in header]
     has_n = all(c in header for c in DIRECTION_N)
     has_angles = all(c in header for c in DIRECTION_ANGLES)
@@ -485,7 +484,7 @@ def run_analysis(an: Analysis, out_dir: str | Path, *, command: str, config: dic
             tmp / "summary.csv",
             {"metric": [r[0] for r in comp], "unit": [r[1] for r in comp], "ours": [r[2] for r in comp], "paper": [r[3] for r in comp]},
         )
-        atomic_write_text(tmp / "summary.json", json.dumps(an.summary(), indent=2) + "\n")
+        atomic_write_text(tmp / "summary.json", dumps(an.summary(), indent=2) + "\n")
         atomic_write_text(tmp / "summary.md", _markdown(an))
         save_figure(an.figure(), tmp / "figure13.png")
         write_run_info(tmp, command=command, config=config, seed=None)

@@ -244,10 +244,9 @@ def load_channel_map(source: str | Path | dict[str, Any]) -> ChannelMap:
     else:
         path = Path(source)
         name = str(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ValueError(f"cannot read channel map {path}: {exc.strerror}") from None
+        from hexaload.io.text import read_text
+
+        text = read_text(path, what="channel map")
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:

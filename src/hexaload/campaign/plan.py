@@ -42,6 +42,7 @@ from hexaload.model import (
     mechanism,
     rod_wrench,
 )
+from hexaload.validation import MAX_CONDITIONS, check_size
 
 __all__ = [
     "CONDITION_COLUMNS",
@@ -155,6 +156,7 @@ class CampaignMatrix(BaseModel):
     def psi_magnitudes(self) -> np.ndarray:
         """``0, step, ..., psi_max`` (deg)."""
         k = self.psi_max_deg / self.psi_step_deg
+        check_size(self.psi_step_deg, "psi_step_deg", MAX_CONDITIONS, 1000, count=k + 1, items="polar angles per sweep")
         n = round(k)
         if abs(k - n) > 1e-9 * max(1.0, k):
             raise ValueError(
@@ -496,9 +498,7 @@ def conditions_from_plan_file(path: str | Path) -> Conditions:
 
 def read_plan(path: str | Path) -> PlanFile:
     """Read a plan CSV written by :func:`write_plan` (and its side-car metadata, if present)."""
-    import json
-
-    from hexaload.io import read_numeric_csv
+    from hexaload.io import read_json, read_numeric_csv
     from hexaload.runs.metadata import sidecar_path
 
     path = Path(path)
@@ -507,10 +507,9 @@ def read_plan(path: str | Path) -> PlanFile:
     meta = None
     side = sidecar_path(path)
     if side.exists():
-        try:
-            meta = json.loads(side.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{side}: malformed JSON: {exc}") from None
+        meta = read_json(side, missing=f"{side}: no such file")
+        if not isinstance(meta, dict):
+            raise ValueError(f"{side}: not hexaload run metadata (a JSON object is expected)")
     return PlanFile(
         conditions=cond,
         direction=np.stack([cols[c] for c in DIRECTION_COLUMNS], axis=-1),

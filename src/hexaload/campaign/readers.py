@@ -155,19 +155,23 @@ class TextReader(TimeSeriesReader):
 
     def __init__(self, path: Path, cmap: ChannelMap) -> None:
         super().__init__(path, cmap)
+        from hexaload.io.text import decode_text
+
         try:
-            with path.open("r", encoding="utf-8-sig", newline="") as fh:
-                header_line = fh.readline()
-                second = fh.readline()
+            with path.open("rb") as fh:
+                head = fh.readline() + fh.readline()
         except OSError as exc:
             raise ValueError(f"cannot read {path}: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise ValueError(f"{path}: not a UTF-8 text file") from None
+        header_line, _, second = decode_text(head, path).partition("\n")
+        header_line += "\n"
         if not header_line.strip():
             raise ValueError(f"{path}: the file is empty (expected a header line with the channel names)")
         counts = {d: header_line.count(d) for d in ("\t", ",", ";")}
         self.delimiter = max(counts, key=counts.get) if max(counts.values()) > 0 else ","
         header = [h.strip() for h in next(csv.reader([header_line], delimiter=self.delimiter))]
+        from hexaload.io.tables import check_unique_columns
+
+        check_unique_columns(header, path)
         self.header = header
         self.columns: dict[str, int] = {}
         for key, name in cmap.channels.used().items():
@@ -216,6 +220,12 @@ class TextReader(TimeSeriesReader):
         return None
 
     def chunks(self, chunk_size: int = 200_000) -> Iterator[Chunk]:
+        try:
+            yield from self._text_chunks(chunk_size)
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"{self.path}: not a UTF-8 text file ({exc.reason} at byte {exc.start} of a block); save it as UTF-8") from None
+
+    def _text_chunks(self, chunk_size: int) -> Iterator[Chunk]:
         keys = list(self.columns)
         usecols = [self.columns[k] for k in keys]
         start = 0

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -44,6 +44,7 @@ def register(app: typer.Typer) -> None:
             raise ValueError("--out DIR is needed for a calibration study (or use --score)")
         if rig is not None:
             raise ValueError("--rig is only used with --score; the study searches the rig parameters")
+        guard_output(out, kind="calibrate")
         from hexaload.io import progress
 
         space = CalibrationSpace()

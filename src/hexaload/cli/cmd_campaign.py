@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 CONFIG_OPTION = typer.Option(
     None, "--config", help="TOML file with a 'campaign' table (test matrix) and/or a 'bench' table (error model)."
@@ -29,11 +29,16 @@ def register(app: typer.Typer) -> None:
         passes: int | None = typer.Option(None, "--passes", help="Repetitions of the sequence (default 2)."),
         negative: bool | None = typer.Option(None, "--negative/--no-negative", help="Also sweep negative psi (default yes)."),
         rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N: flag larger leg forces."),
+        overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out file."),
     ) -> None:
         """The test matrix with commanded poses, actuator set-points, leg forces and flags."""
         from hexaload.campaign.plan import build_plan, load_matrix, write_plan
         from hexaload.cli.common import parse_float_list
         from hexaload.model import parse_design
+        from hexaload.runs.metadata import sidecar_path
+
+        guard_output(out, kind="campaign plan", folder=False, replace=overwrite, inputs={"rig": rig, "config": config},
+                     outputs=[sidecar_path(out)])
 
         rig_obj = load_rig(rig)
         d = parse_design(design)
@@ -83,18 +88,29 @@ def register(app: typer.Typer) -> None:
         ramp_s: float | None = typer.Option(None, "--ramp", help="Time series: ramp length, s (default 1)."),
         sample_noise: float | None = typer.Option(None, "--sample-noise", help="Time series: force noise per axis and sample, N (default 2)."),
         sensor_frame: str | None = typer.Option(None, "--sensor-frame", help="Time series: frame of the force channels, base or platform (default base)."),
+        overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out file."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Virtual bench: predict the rig's log for a plan from the model and an error model."""
         import numpy as np
 
-        from hexaload.campaign.bench import load_bench, mechanism_for_plan, simulate, write_measurement
+        from hexaload.campaign.bench import details_path, load_bench, mechanism_for_plan, simulate, write_measurement
         from hexaload.campaign.correction import is_corrected_plan
         from hexaload.campaign.plan import read_plan
         from hexaload.campaign.plan_poses import read_plan_poses
         from hexaload.cli.common import parse_float_list
         from hexaload.model import parse_design
+        from hexaload.runs.metadata import sidecar_path
 
+        inputs = {"plan": plan, "config": config, "rig": rig}
+        guard_output(out, kind="campaign simulate", folder=False, replace=overwrite, inputs=inputs,
+                     outputs=[sidecar_path(out), details_path(out)])
+        if timeseries is not None:
+            from hexaload.campaign.bench_log import channel_map_path
+
+            guard_output(timeseries, kind="campaign simulate", folder=False, replace=overwrite,
+                         inputs={**inputs, "out": [out, sidecar_path(out), details_path(out)]},
+                         outputs=[sidecar_path(timeseries), channel_map_path(timeseries)], name="timeseries")
         bench = load_bench(
             config,
             ideal=ideal,
@@ -152,6 +168,7 @@ def register(app: typer.Typer) -> None:
 
         if plan is not None and config is not None:
             raise ValueError("give either --plan or --config for the test matrix, not both")
+        guard_output(out, kind="campaign analyze", inputs={"measured": measured, "plan": plan, "config": config})
         conditions = conditions_from_plan_file(plan) if plan is not None else build_conditions(load_matrix(config))
         log = read_log(measured, conditions, skip_bad=skip_bad)
         an = analyse(log, conditions, window=window)
@@ -173,6 +190,7 @@ def register(app: typer.Typer) -> None:
         design: str | None = typer.Option(None, "--design", help="Design of the plan, for pose = measured (default: the plan's metadata)."),
         rig: Path | None = RIG_OPTION,
         skip_bad: bool = typer.Option(False, "--skip-bad", help="Leave conditions with a missing, short, unsteady or NaN hold out (listed) instead of refusing."),
+        overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out file."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Steady per-condition force vectors from a time-series log: holds, settling, frame."""
@@ -181,7 +199,11 @@ def register(app: typer.Typer) -> None:
         from hexaload.campaign.extraction import extract, holds_path, write_extraction
         from hexaload.campaign.plan import read_plan
         from hexaload.model import parse_design
+        from hexaload.runs.metadata import sidecar_path
 
+        guard_output(out, kind="campaign extract", folder=False, replace=overwrite,
+                     inputs={"timeseries": timeseries, "channels": channels, "plan": plan, "rig": rig},
+                     outputs=[holds_path(out), sidecar_path(out)])
         cmap = load_channel_map(channels)
         plan_file = read_plan(plan)
         mech = None
@@ -213,6 +235,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.campaign.plan_poses import read_plan_poses
         from hexaload.model import parse_design
 
+        guard_output(out, kind="campaign limits", inputs={"plan": plan, "rig": rig})
         plan_file = read_plan(plan)
         mech, dvec, rig_obj, source = mechanism_for_plan(
             plan_file, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None
@@ -239,13 +262,17 @@ def register(app: typer.Typer) -> None:
         group: str = typer.Option("direction", "--group", help="Rows pooled into one correction: direction (all forces and passes of a pose) or condition."),
         max_correction: float = typer.Option(2.0, "--max-correction", help="Larger corrections are flagged and not applied, deg."),
         rating: float | None = typer.Option(None, "--rating", help="Actuator rating, N, for the over_rating flag (default: the plan's)."),
+        overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out file."),
     ) -> None:
         """Next pass's plan with the commanded poses corrected for the measured systematic direction error."""
         from hexaload.campaign.bench import mechanism_for_plan
         from hexaload.campaign.correction import correct_plan, write_corrected_plan
         from hexaload.campaign.plan import read_plan
         from hexaload.model import parse_design
+        from hexaload.runs.metadata import sidecar_path
 
+        guard_output(out, kind="campaign correct", folder=False, replace=overwrite,
+                     inputs={"plan": plan, "measured": measured, "rig": rig}, outputs=[sidecar_path(out)])
         plan_file = read_plan(plan)
         mech, dvec, rig_obj, source = mechanism_for_plan(
             plan_file, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -28,6 +28,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.model import parse_design
         from hexaload.studies.posture import compare_posture, run_compare_posture
 
+        guard_output(out, kind="compare-posture", inputs={"rig": rig})
         rig_obj = load_rig(rig)
         d = parse_design(design)
         comp = compare_posture(

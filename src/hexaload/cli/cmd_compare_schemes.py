@@ -18,7 +18,10 @@ def register(app: typer.Typer) -> None:
         ),
     ) -> None:
         """Figure 8 and Table 2 of the paper from one run folder per scheme."""
+        from hexaload.cli.common import guard_output
         from hexaload.studies.schemes import load_and_compare, write_comparison
+
+        guard_output(out, kind="compare-schemes", inputs={"run": list(run)})
 
         comp = load_and_compare(list(run), n_top=top, ranking=ranking)
         config = {"runs": [str(r) for r in run], "top": top, "ranking": ranking}

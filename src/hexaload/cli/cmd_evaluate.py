@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, echo_json, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, echo_json, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -23,6 +23,7 @@ def register(app: typer.Typer) -> None:
         out: Path | None = typer.Option(None, "--out", "-o", help="Output CSV for --designs."),
         rig: Path | None = RIG_OPTION,
         as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+        overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out file."),
         jobs: int = JOBS_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
@@ -32,12 +33,14 @@ def register(app: typer.Typer) -> None:
         """
         from hexaload.model.design import BUILTIN_DESIGNS, parse_design
 
-        the_rig = load_rig(rig)
         if designs is not None:
             if design:
                 raise ValueError("give either --design or --designs, not both")
             if out is None:
                 raise ValueError("--designs needs --out FILE.csv for the results")
+            guard_output(out, kind="evaluate", folder=False, replace=overwrite, inputs={"designs": designs, "rig": rig})
+        the_rig = load_rig(rig)
+        if designs is not None:
             _evaluate_file(designs, out, the_rig, jobs, quiet)
             return
         if out is not None:

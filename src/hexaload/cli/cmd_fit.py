@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, guard_output
 
 
 def register(app: typer.Typer) -> None:
@@ -31,6 +31,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
         from hexaload.studies.fit import run_fit
 
+        guard_output(out, kind="fit", inputs={"train": train, "holdout": holdout})
         rep = run_fit(train, holdout, out, degree=degree, folds=folds, cv_seed=cv_seed, jobs=jobs, drop_nan=drop_nan,
                       mars_params=None if nk is None else {"nk": nk}, show_progress=not quiet)  # fmt: skip
         for o in OBJECTIVES:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -41,6 +41,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.validation import check_option
 
         check_option(model, "model", MODEL_SOURCES)
+        guard_output(out, kind="optimize", inputs={"models": models, "eta_file": eta, "rig": rig})
         the_rig = load_rig(rig)
         the_scheme = load_scheme(scheme, default_eta_file(models, eta))
         surrogates = load_surrogates(models) if model == "surrogate" else None

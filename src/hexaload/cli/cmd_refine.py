@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -34,6 +34,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.studies.refinement import refine_surrogates
         from hexaload.surrogate.fitting import read_samples
 
+        guard_output(out, kind="refine", inputs={"train": train, "eta_file": eta, "rig": rig})
         samples = read_samples(train, role="training")
 
         def report(s) -> None:

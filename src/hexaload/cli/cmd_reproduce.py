@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -27,6 +27,7 @@ def register(app: typer.Typer) -> None:
         """
         from hexaload.studies.reproduce import ReproduceSettings, reproduce
 
+        guard_output(out, kind="reproduce", inputs={"rig": rig})
         settings = ReproduceSettings(seed=seed, jobs=jobs, quick=quick)
 
         def on_stage(name: str, what: str) -> None:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -30,6 +30,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.io import progress
         from hexaload.runs.sampling import SamplingRun, run_info_path
 
+        guard_output(out, kind="sample", folder=False, replace=None, inputs={"rig": rig}, outputs=[run_info_path(out)])
         the_rig = load_rig(rig)
         run = SamplingRun.open(out, n, seed, rig=the_rig, chunk=chunk, overwrite=overwrite)
         if run.already_complete:

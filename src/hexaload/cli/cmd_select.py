@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -26,6 +26,7 @@ def register(app: typer.Typer) -> None:
         """Selected design, Table 4 against the baseline, Figure 9 and the front's full-model check."""
         from hexaload.studies.selection import select_design, write_selection
 
+        guard_output(out, kind="select", inputs={"run": run, "rig": rig})
         the_rig = load_rig(rig) if rig is not None else None
         sel = select_design(run, rule=rule, values=values, rig=the_rig, jobs=jobs)
         config = {"run": str(run), "rule": rule, "values": values, "rig": sel.rig, "settings": sel.settings}

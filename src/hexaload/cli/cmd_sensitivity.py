@@ -21,11 +21,17 @@ def register(app: typer.Typer) -> None:
         seed: int = typer.Option(0, "--seed", help="Seed of the Sobol' sampling and bootstrap (>= 0)."),
     ) -> None:
         """Gene importance per objective from the MARS surrogates, the eta vectors, and Sobol' indices."""
+        from hexaload.cli.common import guard_output
         from hexaload.model.vocabulary import GENE_SYMBOLS as GENE_LABELS
         from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
         from hexaload.studies.sensitivity import run_sensitivity
         from hexaload.surrogate.sensitivity import ETA_KEYS
+        from hexaload.surrogate.surrogates import model_files
 
+        if out is None or out.absolute() == models.absolute():  # eta.json beside the models, where optimize looks
+            guard_output(models, kind="sensitivity", inputs={"models": model_files(models)}, may_write_into=("fit",))
+        else:
+            guard_output(out, kind="sensitivity", inputs={"models": models})
         rep = run_sensitivity(models, out, c=c, normalisation=normalisation, floor=floor, sobol_n=sobol_n, seed=seed)
         for o in OBJECTIVES:
             eta = rep.eta["eta"][ETA_KEYS[o]]

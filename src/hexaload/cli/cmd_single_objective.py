@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -42,6 +42,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.optimisation.problem import mechanism_problem
         from hexaload.studies.single_objective import run_single_objective_study
 
+        guard_output(out, kind="single-objective", inputs={"models": models, "eta_file": eta, "rig": rig})
         problem, eta_vectors, desc = mechanism_problem(
             model, models=models, eta_file=eta, rig=load_rig(rig), jobs=jobs, wsi_min=wsi_min
         )

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -26,6 +26,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.model.design import parse_design
         from hexaload.studies.tolerance import tolerance_study, write_tolerance
 
+        guard_output(out, kind="tolerance", inputs={"rig": rig})
         d = parse_design(design)
         the_rig = load_rig(rig)
         with progress("tolerance samples", n, enabled=not quiet) as bar:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import RIG_OPTION, load_rig
+from hexaload.cli.common import RIG_OPTION, guard_output, load_rig
 
 
 def register(app: typer.Typer) -> None:
@@ -26,6 +26,7 @@ def register(app: typer.Typer) -> None:
         from hexaload.model.design import parse_design
         from hexaload.studies.workspace import write_workspace_outputs
 
+        guard_output(out, kind="workspace", inputs={"rig": rig})
         parsed = [parse_design(t) for t in design]
         maps = write_workspace_outputs(out, design, parsed, load_rig(rig), phi_step_deg=phi_step, n_psi=n_psi, fmt=fmt)
         for label, m in zip(design, maps, strict=True):

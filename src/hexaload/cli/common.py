@@ -8,7 +8,6 @@ line (``--pop must be ...``; ``pass --overwrite to replace it``).
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from pathlib import Path
@@ -16,11 +15,11 @@ from typing import Any
 
 import typer
 
-from hexaload.io.jsonio import json_default
+from hexaload.io.jsonio import dumps
 from hexaload.model.design import Rig
 from hexaload.validation import ParameterError
 
-__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "load_rig", "parse_float_list"]
+__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "guard_output", "load_rig", "parse_float_list", "release_outputs"]
 
 RIG_OPTION = typer.Option(None, "--rig", help="TOML file with a \\[rig] table overriding the default rig.")
 JOBS_OPTION = typer.Option(1, "--jobs", "-j", min=1, help="Worker processes.")
@@ -60,6 +59,18 @@ PARAMETER_FLAGS: dict[str, str] = {
     "n_samples": "--n",
     "phi_step_deg": "--phi-step",
     "n_psi": "--n-psi",
+    "timeseries": "--timeseries",
+    "train": "--train",
+    "holdout": "--holdout",
+    "designs": "--designs",
+    "measured": "--measured",
+    "plan": "--plan",
+    "config": "--config",
+    "channels": "--channels",
+    "psi_step_deg": "--psi-step",
+    "n_base": "--sobol-n",
+    "n_gen_max": "--gen",
+    "samples": "--samples",
 }
 
 _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
@@ -80,6 +91,42 @@ def cli_message(exc: ValueError) -> str:
     return _ASSIGN.sub(flag, text)
 
 
+#: Guards taken by the running command, released by :func:`release_outputs` (``cli.main``).
+_GUARDS: list[Any] = []
+
+
+def guard_output(
+    out: Path,
+    *,
+    kind: str,
+    inputs: dict[str, Any] | None = None,
+    folder: bool = True,
+    replace: bool | None = False,
+    outputs: tuple[Path, ...] | list[Path] = (),
+    may_write_into: tuple[str, ...] = (),
+    name: str = "out",
+) -> Any:
+    """Take the output guard of ``out`` for the rest of the command (:class:`hexaload.runs.guard.OutputGuard`).
+
+    Every command that writes calls this first, before reading its inputs or computing: the
+    output is checked (not an input, the right shape, not another command's run folder,
+    writable) and locked against a second writer. :func:`hexaload.cli.main.main` releases it
+    when the command ends.
+    """
+    from hexaload.runs.guard import OutputGuard
+
+    guard = OutputGuard(out, kind=kind, inputs=inputs, folder=folder, replace=replace, outputs=outputs,
+                        may_write_into=may_write_into, name=name)  # fmt: skip
+    _GUARDS.append(guard)
+    return guard
+
+
+def release_outputs(*, failed: bool) -> None:
+    """Release the guards of the command (newest first); ``failed`` removes what they created empty."""
+    while _GUARDS:
+        _GUARDS.pop().release(failed=failed)
+
+
 def load_rig(path: Path | None) -> Rig:
     """The default rig, or the one of a TOML file (ValueError with the file and key on error)."""
     return Rig() if path is None else Rig.from_toml(path)
@@ -87,7 +134,7 @@ def load_rig(path: Path | None) -> Rig:
 
 def echo_json(obj: Any) -> None:
     """Print one JSON object on stdout."""
-    typer.echo(json.dumps(obj, indent=2, default=json_default))
+    typer.echo(dumps(obj, indent=2))
 
 
 def parse_float_list(text: str, name: str, *, min_len: int = 1) -> list[float]:

@@ -12,8 +12,9 @@ from typing import Any
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_text
+from hexaload.io.text import read_text
 
-__all__ = ["format_number", "read_numeric_csv", "table_to_markdown", "write_csv"]
+__all__ = ["check_unique_columns", "format_number", "read_numeric_csv", "table_to_markdown", "write_csv"]
 
 
 def format_number(x: Any, digits: int = 6) -> str:
@@ -50,24 +51,25 @@ def read_numeric_csv(
 ) -> dict[str, np.ndarray]:
     """Read named numeric columns of a CSV file.
 
-    Extra columns are ignored. Errors name the file, the line (1 = header) and the column.
+    Extra columns are ignored. Errors name the file, the line (1 = header) and the column. The
+    file is UTF-8 with or without a byte-order mark (:func:`hexaload.io.text.read_text`).
 
     Raises
     ------
     ValueError
-        Missing file or column, a row of the wrong length, a non-number, or (unless
-        ``allow_nan``) a NaN.
+        Missing file or column, a column name given twice, a row of the wrong length, a
+        non-number, or (unless ``allow_nan``) a NaN; a file that is not UTF-8.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValueError(f"cannot read {path}: {exc.strerror}") from None
+    text = read_text(path, what="CSV file")
     reader = csv.reader(io.StringIO(text))
     try:
         header = [h.strip() for h in next(reader)]
     except StopIteration:
         raise ValueError(f"{path}: the file is empty (expected a header with {', '.join(required)})") from None
+    except csv.Error as exc:
+        raise ValueError(f"{path}, line 1: malformed CSV: {exc}") from None
+    check_unique_columns(header, path)
     missing = [c for c in required if c not in header]
     if missing:
         raise ValueError(
@@ -76,7 +78,7 @@ def read_numeric_csv(
     wanted = [c for c in (*required, *optional) if c in header]
     idx = {c: header.index(c) for c in wanted}
     data: dict[str, list[float]] = {c: [] for c in wanted}
-    for row in reader:
+    for row in _rows(reader, path):
         lineno = reader.line_num  # physical line (counts blank lines and quoted newlines)
         if not row or all(not cell.strip() for cell in row):
             continue
@@ -92,6 +94,29 @@ def read_numeric_csv(
                 raise ValueError(f"{path}, line {lineno}, column {c}: value must be finite, got {cell!r}")
             data[c].append(value)
     return {c: np.asarray(v, dtype=float) for c, v in data.items()}
+
+
+def check_unique_columns(header: Sequence[str], path: str | Path) -> None:
+    """Refuse a header that names a column twice (which of the two would be read is a guess)."""
+    seen: set[str] = set()
+    repeated = []
+    for name in header:
+        if name and name in seen and name not in repeated:
+            repeated.append(name)
+        seen.add(name)
+    if repeated:
+        raise ValueError(f"{path}, line 1: column(s) {', '.join(repeated)} appear more than once in the header")
+
+
+def _rows(reader, path: Path):
+    """The rows of a csv reader; a malformed line becomes a ValueError naming the file and line."""
+    while True:
+        try:
+            yield next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            raise ValueError(f"{path}, line {reader.line_num}: malformed CSV: {exc}") from None
 
 
 def table_to_markdown(header: Sequence[str], rows: Sequence[Sequence[Any]], *, digits: int = 4) -> str:

@@ -35,7 +35,15 @@ from pymoo.core.problem import Problem
 
 from hexaload.optimisation.labels import problem_labels
 from hexaload.optimisation.operators import _sbx_kernel, check_bounds, per_variable, polynomial_mutation, sbx
-from hexaload.validation import check_int, check_option, check_real, check_seed
+from hexaload.validation import (
+    MAX_GENERATIONS,
+    MAX_POPULATION,
+    check_option,
+    check_real,
+    check_seed,
+    check_size,
+    population_bytes,
+)
 
 __all__ = [
     "SA_SBX_ALPHA",
@@ -350,8 +358,8 @@ def run_ga(
     if problem.n_obj != 1:
         raise ValueError(f"run_ga needs a single-objective problem, got n_obj = {problem.n_obj}")
     check_seed(seed)
-    check_int(pop_size, "pop_size", 2)
-    check_int(n_gen, "n_gen", 1)
+    check_size(pop_size, "pop_size", MAX_POPULATION, 0, minimum=2, items="individuals", memory=population_bytes)
+    check_size(n_gen, "n_gen", MAX_GENERATIONS, 0, items="generations")
     check_real(prob_crossover, "prob_crossover", 0.0, 1.0)
     n = int(problem.n_var)
     xl, xu = check_bounds(problem.xl, problem.xu, n)

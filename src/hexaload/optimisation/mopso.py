@@ -63,7 +63,7 @@ from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from pymoo.termination.max_gen import MaximumGenerationTermination
 
 from hexaload.optimisation.pareto import constraint_dominates, nondominated_feasible
-from hexaload.validation import check_int, check_real
+from hexaload.validation import MAX_POPULATION, check_int, check_real, check_size, population_bytes
 
 __all__ = [
     "MOPSO",
@@ -168,7 +168,7 @@ class MOPSO(Algorithm):
         **kwargs,
     ) -> None:
         super().__init__(**kwargs)
-        self.pop_size = check_int(pop_size, "pop_size", 1)
+        self.pop_size = check_size(pop_size, "pop_size", MAX_POPULATION, 0, items="particles", memory=population_bytes)
         self.archive_size = self.pop_size if archive_size is None else check_int(archive_size, "archive_size", 1)
         self.n_div = None if n_div is None else check_int(n_div, "n_div", 2)
         self.inertia = _check_real(inertia, "inertia", 0.0)

@@ -32,7 +32,16 @@ from pymoo.core.problem import Problem
 from hexaload.optimisation.labels import ProblemLabels, problem_labels
 from hexaload.optimisation.operators import VectorPM, VectorSBX, check_bounds
 from hexaload.optimisation.pareto import nondominated_feasible
-from hexaload.validation import check_bool, check_int, check_seed, check_type
+from hexaload.validation import (
+    MAX_GENERATIONS,
+    MAX_POPULATION,
+    check_bool,
+    check_int,
+    check_seed,
+    check_size,
+    check_type,
+    population_bytes,
+)
 
 __all__ = [
     "ALGORITHM_NAME",
@@ -90,7 +99,7 @@ def make_nsga2(
         Invalid settings, e.g. an η vector whose length is not ``n_var``.
     """
     n_var = check_int(n_var, "n_var", 1)
-    pop_size = check_int(pop_size, "pop_size", 2)
+    pop_size = check_size(pop_size, "pop_size", MAX_POPULATION, 0, minimum=2, items="individuals", memory=population_bytes)
     check_bool(eliminate_duplicates, "eliminate_duplicates")
     crossover = VectorSBX(eta_c, prob=prob_crossover, prob_var=prob_var_crossover)
     mutation = VectorPM(eta_m, prob=1.0, prob_var=prob_mutation)
@@ -323,7 +332,7 @@ class NSGA2Run:
         labels: ProblemLabels | None = None,
     ) -> None:
         self.seed = check_seed(seed)
-        self.n_gen = check_int(n_gen, "n_gen", 1)
+        self.n_gen = check_size(n_gen, "n_gen", MAX_GENERATIONS, 0, items="generations")
         check_type(problem, "problem", Problem, "a pymoo Problem")
         if problem.xl is None or problem.xu is None:
             raise ValueError(f"{type(problem).__name__} has no bounds (xl/xu); SBX/PM need a bounded problem")

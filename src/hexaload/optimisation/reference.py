@@ -67,7 +67,7 @@ from hexaload.optimisation.labels import ProblemLabels, generation_summary, prob
 from hexaload.optimisation.mopso import MOPSO, default_divisions
 from hexaload.optimisation.operators import VectorPM, VectorSBX, check_bounds
 from hexaload.optimisation.pareto import nondominated_feasible
-from hexaload.validation import check_int, check_seed, check_type
+from hexaload.validation import MAX_POPULATION, check_int, check_seed, check_size, check_type, population_bytes
 
 __all__ = [
     "REFERENCE_LABELS",
@@ -245,7 +245,7 @@ def make_reference_optimiser(
         raise ValueError(f"optimiser must be one of {', '.join(REFERENCE_OPTIMISERS)}, got {name!r}")
     n_var = check_int(n_var, "n_var", 1)
     n_obj = check_int(n_obj, "n_obj", 2)
-    pop_size = check_int(pop_size, "pop_size", 4)
+    pop_size = check_size(pop_size, "pop_size", MAX_POPULATION, 0, minimum=4, items="individuals", memory=population_bytes)
     settings: dict[str, Any] = {"algorithm": REFERENCE_LABELS[name], "pop_size": pop_size}
     if name == "mopso":
         alg = MOPSO(pop_size=pop_size, n_div=default_divisions(n_obj))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import io
-import json
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,8 +19,12 @@ from typing import Any
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_bytes, atomic_write_text
+from hexaload.io.jsonio import dumps, read_json
 from hexaload.optimisation.nsga2 import AlgorithmState
 from hexaload.runs.metadata import now
+from hexaload.validation import plain
+
+_POPULATION_FILE = re.compile(r"population_\d{4,}\.npz")
 
 __all__ = ["CHECKPOINT_FORMAT", "CHECKPOINT_VERSION", "Checkpoint", "load_checkpoint", "write_checkpoint"]
 
@@ -76,15 +80,14 @@ def load_checkpoint(run_dir: str | Path) -> Checkpoint | None:
     state_path = ck / "state.json"
     if not state_path.exists():
         return None
-    try:
-        state = json.loads(state_path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{state_path}: malformed JSON: {exc}") from None
-    if state.get("format") != CHECKPOINT_FORMAT or state.get("version") != CHECKPOINT_VERSION:
+    state = read_json(state_path, missing=f"{state_path}: no such file")
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT or state.get("version") != CHECKPOINT_VERSION:
+        doc = state if isinstance(state, dict) else {}
         raise ValueError(
             f"{state_path}: not a {CHECKPOINT_FORMAT} v{CHECKPOINT_VERSION} checkpoint "
-            f"(format {state.get('format')!r}, version {state.get('version')!r})"
+            f"(format {doc.get('format')!r}, version {doc.get('version')!r})"
         )
+    _check_state(state, state_path)
     npz_path = ck / state["population_file"]
     try:
         data = npz_path.read_bytes()
@@ -92,9 +95,50 @@ def load_checkpoint(run_dir: str | Path) -> Checkpoint | None:
         raise ValueError(f"{npz_path}: cannot read the checkpoint population: {exc.strerror}") from None
     if hashlib.sha256(data).hexdigest() != state["population_sha256"]:
         raise ValueError(f"{npz_path}: content does not match the checksum in {state_path}")
-    with np.load(io.BytesIO(data), allow_pickle=False) as z:
-        arrays = {k: z[k] for k in z.files}
+    try:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except Exception as exc:  # noqa: BLE001 - BadZipFile, ValueError, EOFError, OSError: all mean a damaged file
+        raise ValueError(f"{npz_path}: not a readable .npz population file ({type(exc).__name__}: {exc})") from None
+    _check_arrays(arrays, npz_path)
     return Checkpoint(state=state, arrays=arrays)
+
+
+def _check_state(state: dict[str, Any], path: Path) -> None:
+    """Refuse a ``state.json`` whose fields have the wrong types or values (ValueError naming it)."""
+
+    def bad(key: str, what: str) -> ValueError:
+        return ValueError(f"{path}: {key} must be {what}, got {plain(state.get(key))}")
+
+    for key, low in (("generation", 1), ("n_eval", 0)):
+        v = state.get(key)
+        if not isinstance(v, int) or isinstance(v, bool) or v < low:
+            raise bad(key, f"an integer >= {low}")
+    if not isinstance(state.get("completed", False), bool):
+        raise bad("completed", "true or false")
+    name = state.get("population_file")
+    if not isinstance(name, str) or not _POPULATION_FILE.fullmatch(name):
+        raise bad("population_file", "a file name population_NNNN.npz")
+    digest = state.get("population_sha256")
+    if not isinstance(digest, str) or not re.fullmatch(r"[0-9a-f]{64}", digest):
+        raise bad("population_sha256", "a SHA-256 digest (64 hex digits)")
+    for key in ("rng", "config"):
+        if not isinstance(state.get(key), dict):
+            raise ValueError(f"{path}: {key} must be a JSON object, got {type(state.get(key)).__name__}")
+
+
+def _check_arrays(arrays: dict[str, np.ndarray], path: Path) -> None:
+    """Refuse a population whose arrays are missing, of the wrong shape or not finite."""
+    for key in ("X", "F"):
+        if key not in arrays:
+            raise ValueError(f"{path}: no array {key!r} (arrays: {', '.join(sorted(arrays)) or 'none'})")
+    X = arrays["X"]
+    if X.ndim != 2 or X.shape[0] == 0 or X.dtype.kind not in "fi" or not np.all(np.isfinite(X)):
+        raise ValueError(f"{path}: X must be a non-empty 2-D array of finite numbers, got shape {X.shape}, dtype {X.dtype}")
+    for key in ("F", "G", "H"):
+        a = arrays.get(key)
+        if a is not None and (a.ndim != 2 or a.shape[0] != X.shape[0] or a.dtype.kind not in "fi"):
+            raise ValueError(f"{path}: {key} must be a 2-D numeric array of {X.shape[0]} rows, got shape {a.shape}")
 
 
 def write_checkpoint(run_dir: str | Path, state: AlgorithmState, config: Mapping[str, Any], *, completed: bool) -> None:
@@ -115,7 +159,7 @@ def write_checkpoint(run_dir: str | Path, state: AlgorithmState, config: Mapping
         "config": config,
         "written": now(),
     }
-    atomic_write_text(ck / "state.json", json.dumps(doc, indent=1) + "\n")
+    atomic_write_text(ck / "state.json", dumps(doc, indent=1) + "\n")
     for old in ck.glob("population_*.npz"):
         if old.name != name:
             old.unlink(missing_ok=True)

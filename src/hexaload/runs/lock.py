@@ -8,6 +8,7 @@ the same lock is refused at once with a message naming the output.
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
@@ -26,10 +27,15 @@ class OutputLock:
         The output it protects, for the refusal message.
     doing : str
         What the holder does (``"sampling into it"``).
+    remove : bool
+        Delete the lock file on :meth:`release` (a lock beside an output, not inside a work
+        folder). Safe against a process that opened the file just before: it finds that its
+        lock is on a deleted file and opens the path again.
     """
 
-    def __init__(self, path: str | Path, *, what: str, doing: str = "writing it") -> None:
+    def __init__(self, path: str | Path, *, what: str, doing: str = "writing it", remove: bool = False) -> None:
         self.path = Path(path)
+        self.remove = remove
         self._fh: IO | None = _acquire(self.path, what, doing)
 
     @property
@@ -38,21 +44,34 @@ class OutputLock:
         return self._fh is not None
 
     def release(self) -> None:
-        """Free the lock (idempotent)."""
+        """Free the lock (idempotent); with ``remove``, the lock file is deleted first."""
         if self._fh is not None:
+            if self.remove:
+                with contextlib.suppress(OSError):
+                    self.path.unlink()
             self._fh.close()
             self._fh = None
 
 
 def _acquire(path: Path, what: str, doing: str) -> IO:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fh = open(path, "a+")  # noqa: SIM115 - held open while the lock is held
-    try:
-        _lock_file(fh)
-    except OSError:
+    for _ in range(5):
+        fh = open(path, "a+")  # noqa: SIM115 - held open while the lock is held
+        try:
+            _lock_file(fh)
+        except OSError:
+            fh.close()
+            raise ValueError(f"{what}: another hexaload process is {doing} ({path} is locked)") from None
+        # a holder that removes its lock file (remove=True) may have done so between our open
+        # and our lock: then we hold a lock on a deleted file; open the path again
+        try:
+            same = os.path.samestat(os.fstat(fh.fileno()), os.stat(path))
+        except OSError:
+            same = False
+        if same:
+            return fh
         fh.close()
-        raise ValueError(f"{what}: another hexaload process is {doing} ({path} is locked)") from None
-    return fh
+    raise ValueError(f"{what}: another hexaload process is {doing} ({path} keeps changing)")
 
 
 def _lock_file(fh: IO) -> None:

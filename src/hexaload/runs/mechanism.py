@@ -20,12 +20,13 @@ from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
 from hexaload.optimisation.nsga2 import GenerationReport, RunResult
 from hexaload.optimisation.problem import MechanismProblem
 from hexaload.optimisation.schemes import SCHEME_LABELS, Scheme
-from hexaload.runs.fronts import read_front
+from hexaload.runs.checkpoint import load_checkpoint
+from hexaload.runs.fronts import FrontTable, read_front
 from hexaload.runs.metadata import read_run_info
 from hexaload.runs.nsga2 import run_nsga2
-from hexaload.validation import check_type
+from hexaload.validation import check_type, plain
 
-__all__ = ["RUN_KIND", "RunFront", "read_run_front", "run_scheme"]
+__all__ = ["RUN_KIND", "RunFront", "check_front_is_final", "read_run_front", "run_scheme"]
 
 #: ``config.extra.kind`` of a run folder written by :func:`run_scheme`.
 RUN_KIND = "hexaload.mechanism-optimisation"
@@ -127,6 +128,37 @@ class RunFront:
     info: dict[str, Any] = field(repr=False)
 
 
+def check_front_is_final(run_dir: str | Path, info: dict[str, Any], table: FrontTable) -> None:
+    """Refuse a ``front.csv`` that is not the front of the run's last generation.
+
+    The run must have finished (its checkpoint marked complete at the generation ``run.json``
+    asks for: a run extended with ``resume`` and interrupted is not), and the front's rows must
+    be members of the checkpointed final population.
+
+    Raises
+    ------
+    ValueError
+        Naming the run folder, the generations and what to do.
+    """
+    run_dir = Path(run_dir)
+    ck = load_checkpoint(run_dir)
+    if ck is None:
+        raise ValueError(f"{run_dir}: no checkpoint/state.json, so front.csv cannot be checked against the run")
+    n_gen = (info.get("config") or {}).get("n_gen")
+    if not ck.completed or (isinstance(n_gen, int) and ck.generation != n_gen):
+        raise ValueError(
+            f"{run_dir}: the run is unfinished (checkpoint at generation {ck.generation} of {plain(n_gen)}), so its "
+            "front.csv is not the final front; finish it first (optimize --resume with the same settings)"
+        )
+    X = np.asarray(ck.arrays["X"], dtype=float)
+    idx = table.individual
+    if idx.size and (idx.min() < 0 or idx.max() >= len(X) or not np.array_equal(X[idx], table.X)):
+        raise ValueError(
+            f"{run_dir / 'front.csv'}: its designs are not those of the final population in "
+            f"{run_dir / 'checkpoint'} (generation {ck.generation}); the file is stale or was edited"
+        )
+
+
 def read_run_front(run_dir: str | Path) -> RunFront:
     """Read ``front.csv`` and ``run.json`` of a finished ``hexaload optimize`` run folder.
 
@@ -136,8 +168,8 @@ def read_run_front(run_dir: str | Path) -> RunFront:
     Raises
     ------
     ValueError
-        Not a run folder, a run not finished (no ``front.csv``), other objectives or genes,
-        or no feasible point.
+        Not a run folder, a run not finished (no ``front.csv``, or a checkpoint ahead of it:
+        :func:`check_front_is_final`), other objectives or genes, or no feasible point.
     """
     run_dir = Path(run_dir)
     info = read_run_info(run_dir)
@@ -151,6 +183,7 @@ def read_run_front(run_dir: str | Path) -> RunFront:
     if not path.is_file():
         raise ValueError(f"{run_dir}: no front.csv (the run has not finished; resume it: resume=True)")
     table = read_front(path, GENE_NAMES, OBJECTIVES)
+    check_front_is_final(run_dir, info, table)
     feasible = table.feasible
     if not feasible.any():
         raise ValueError(f"{path}: no feasible point in the final front (no design met the WSI constraint)")

@@ -5,7 +5,6 @@
 
 from __future__ import annotations
 
-import json
 import platform
 import sys
 from datetime import UTC, datetime
@@ -14,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from hexaload.io.atomic import atomic_write_text
-from hexaload.io.jsonio import read_json, to_jsonable
+from hexaload.io.jsonio import dumps, read_json, to_jsonable
 
 __all__ = [
     "RUN_INFO",
@@ -65,7 +64,7 @@ def write_run_info(
         "argv": sys.argv,
         "created": now(),
     }
-    return atomic_write_text(run_dir / filename, json.dumps(info, indent=2, sort_keys=False) + "\n")
+    return atomic_write_text(run_dir / filename, dumps(info, indent=2) + "\n")
 
 
 def read_run_info(run_dir: str | Path) -> dict[str, Any]:
@@ -88,7 +87,7 @@ def note_resume(run_dir: str | Path, **record: Any) -> None:
     for key, value in record.items():
         if key in info.get("config", {}):
             info["config"][key] = value
-    atomic_write_text(run_dir / RUN_INFO, json.dumps(info, indent=2) + "\n")
+    atomic_write_text(run_dir / RUN_INFO, dumps(info, indent=2) + "\n")
 
 
 def sidecar_path(path: str | Path) -> Path:

@@ -35,6 +35,7 @@ from hexaload.optimisation.labels import ProblemLabels, generation_summary
 from hexaload.optimisation.nsga2 import GenerationReport, NSGA2Run, RunResult
 from hexaload.runs.checkpoint import Checkpoint, load_checkpoint, write_checkpoint
 from hexaload.runs.fronts import population_columns
+from hexaload.runs.guard import output_guard
 from hexaload.runs.metadata import note_resume, write_run_info
 from hexaload.runs.settings import check_same_settings, normalise, problem_fingerprint
 from hexaload.validation import check_bool
@@ -197,35 +198,39 @@ def run_nsga2(
         }
     )
 
-    ck: Checkpoint | None = load_checkpoint(run_dir)
-    if ck is not None and not resume:
-        raise ValueError(
-            f"{run_dir} already holds a run checkpointed at generation {ck.generation}; "
-            "pass resume=True to continue it, or choose an empty folder"
-        )
-    if ck is not None:
-        check_same_settings(ck.config, fingerprint, what=f"cannot resume {run_dir}: the settings differ from the checkpoint")
-        run.restore(ck.algorithm_state())
-        summary = _read_summary(run_dir, ck.generation, labels)
-        note_resume(run_dir, at_generation=ck.generation, n_gen=run.n_gen)
-    else:
-        run_dir.mkdir(parents=True, exist_ok=True)
-        _remove_orphans(run_dir)
-        write_run_info(run_dir, command=command, config={**fingerprint, "n_gen": run.n_gen}, seed=run.seed)
-        summary = []
+    # one writer per run folder (re-entered when the command holds it already)
+    with output_guard(run_dir, kind=command, check_run_folders=False):
+        ck: Checkpoint | None = load_checkpoint(run_dir)
+        if ck is not None and not resume:
+            raise ValueError(
+                f"{run_dir} already holds a run checkpointed at generation {ck.generation}; "
+                "pass resume=True to continue it, or choose an empty folder"
+            )
+        if ck is not None:
+            check_same_settings(ck.config, fingerprint, what=f"cannot resume {run_dir}: the settings differ from the checkpoint")
+            run.restore(ck.algorithm_state())
+            summary = _read_summary(run_dir, ck.generation, labels)
+            if run.n_gen > ck.generation:  # the front of an earlier finish would be stale from now on
+                (run_dir / "front.csv").unlink(missing_ok=True)
+            note_resume(run_dir, at_generation=ck.generation, n_gen=run.n_gen)
+        else:
+            run_dir.mkdir(parents=True, exist_ok=True)
+            _remove_orphans(run_dir)
+            write_run_info(run_dir, command=command, config={**fingerprint, "n_gen": run.n_gen}, seed=run.seed)
+            summary = []
 
-    recorder = RunRecorder(run_dir, labels, fingerprint, summary)
-    with progress("NSGA-II", total=run.n_gen, enabled=show_progress, completed=run.start) as bar:
+        recorder = RunRecorder(run_dir, labels, fingerprint, summary)
+        with progress("NSGA-II", total=run.n_gen, enabled=show_progress, completed=run.start) as bar:
 
-        def each_generation(report: GenerationReport) -> None:
-            recorder(report)
-            bar.advance(1)
-            if callback is not None:
-                callback(report)
+            def each_generation(report: GenerationReport) -> None:
+                recorder(report)
+                bar.advance(1)
+                if callback is not None:
+                    callback(report)
 
-        result = run.run(each_generation)
+            result = run.run(each_generation)
 
-    if ck is not None and result.generation == ck.generation and not ck.completed:
-        write_checkpoint(run_dir, result.state, fingerprint, completed=True)
-    recorder.finish(result)
+        if ck is not None and result.generation == ck.generation and not ck.completed:
+            write_checkpoint(run_dir, result.state, fingerprint, completed=True)
+        recorder.finish(result)
     return dataclasses.replace(result, run_dir=run_dir)

@@ -43,15 +43,17 @@ from typing import Any
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_text
+from hexaload.io.jsonio import dumps
 from hexaload.io.tables import format_number, write_csv
 from hexaload.model.design import Rig
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings
 from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
+from hexaload.runs.guard import OutputGuard
 from hexaload.runs.lock import OutputLock
 from hexaload.runs.metadata import package_versions, sidecar_path, write_run_info
 from hexaload.runs.settings import differences
 from hexaload.surrogate.sampling import designs_digest, lhs_designs
-from hexaload.validation import check_int, check_seed
+from hexaload.validation import MAX_CHUNK, MAX_DESIGNS, check_int, check_seed, check_size
 
 __all__ = [
     "DEFAULT_CHUNK",
@@ -183,6 +185,7 @@ class SamplingRun:
         self.dropped = dropped
         self._lock_fh = lock_fh
         self.already_complete = False
+        self._guard = None
 
     # ------------------------------------------------------------------ opening
     @classmethod
@@ -207,14 +210,30 @@ class SamplingRun:
             ``rows.csv``; another process writing the same output.
         """
         out = Path(out)
-        n = check_int(n, "n", 1)
+        n = check_size(n, "n", MAX_DESIGNS, 200, items="designs")
         seed = check_seed(seed)
         if chunk is not None:
-            chunk = check_int(chunk, "chunk", 1)
+            chunk = check_size(chunk, "chunk", MAX_CHUNK, 200, items="designs per chunk")
         rig = Rig() if rig is None else rig
         settings = IndexSettings() if settings is None else settings
         if out.is_dir():
             raise ValueError(f"{out}: is a folder; give a file name such as {out / 'train.csv'}")
+        # one writer: taken before overwrite deletes anything (re-entered if the command holds it)
+        guard = OutputGuard(out, kind="sample", folder=False, replace=None, check_run_folders=False)
+        try:
+            run = cls._open(out, n, seed, rig, settings, chunk, overwrite)
+        except BaseException:
+            guard.release(failed=True)
+            raise
+        if run.already_complete:
+            guard.release()
+        else:
+            run._guard = guard
+        return run
+
+    @classmethod
+    def _open(cls, out: Path, n: int, seed: int, rig: Rig, settings: IndexSettings, chunk: int | None,
+              overwrite: bool) -> SamplingRun:  # fmt: skip
         designs = lhs_designs(n, seed)
         request = {
             "n": n,
@@ -257,7 +276,7 @@ class SamplingRun:
                 state = {"format": STATE_FORMAT, **request, "chunk": chunk, "columns": list(SAMPLE_COLUMNS),
                          "versions": package_versions()}  # fmt: skip
                 (pdir / _ROWS).unlink(missing_ok=True)
-                atomic_write_text(state_path, json.dumps(state, indent=2) + "\n")
+                atomic_write_text(state_path, dumps(state, indent=2) + "\n")
                 _fsync_dir(pdir)
             done, dropped = _recover_rows(pdir / _ROWS, designs, chunk)
         except BaseException:
@@ -311,10 +330,14 @@ class SamplingRun:
         return result
 
     def close(self) -> None:
-        """Release the lock (the partial folder stays if the run is not finished)."""
+        """Release the locks (the partial folder stays if the run is not finished)."""
         if self._lock_fh is not None:
             self._lock_fh.release()
             self._lock_fh = None
+        guard = getattr(self, "_guard", None)
+        if guard is not None:
+            guard.release()
+            self._guard = None
 
     def _finish(self, result: SamplingResult, command: str, extra: dict[str, Any]) -> None:
         pdir = partial_dir(self.out)

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from hexaload.io.jsonio import to_jsonable
+from hexaload.io.jsonio import dumps
 
 __all__ = ["check_same_settings", "differences", "normalise", "problem_fingerprint"]
 
@@ -23,10 +23,11 @@ _MISSING = "<missing>"
 def normalise(obj: Any) -> Any:
     """``obj`` as a JSON round trip gives it back (so recorded and current settings compare equal).
 
-    pydantic models, numpy values, paths and tuples become JSON types; anything else that JSON
-    cannot hold is recorded as its ``str``.
+    pydantic models, numpy values, paths and tuples become JSON types, non-finite numbers None
+    (strict JSON, as every file hexaload writes); anything else that JSON cannot hold is
+    recorded as its ``str``.
     """
-    return json.loads(json.dumps(to_jsonable(obj), default=str))
+    return json.loads(dumps(obj, indent=None, fallback=str))
 
 
 def differences(recorded: Any, current: Any, *, prefix: str = "") -> list[str]:

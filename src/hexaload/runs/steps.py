@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from hexaload.io.atomic import atomic_write_text
-from hexaload.io.jsonio import json_default
+from hexaload.io.jsonio import dumps
 from hexaload.runs.metadata import now
 from hexaload.runs.settings import check_same_settings, normalise
 
@@ -58,7 +58,7 @@ def write_step(path: str | Path, config: Mapping[str, Any], result: Mapping[str,
     if clash:
         raise ValueError(f"result keys {clash} are reserved in a step record")
     doc = {"format": kind, "config": normalise(config), **result, "finished": now()}
-    return atomic_write_text(Path(path), json.dumps(doc, indent=2, default=json_default) + "\n")
+    return atomic_write_text(Path(path), dumps(doc, indent=2) + "\n")
 
 
 def read_step(
@@ -160,4 +160,4 @@ class StepLog:
 
     def save(self) -> None:
         """Write the log (atomically)."""
-        atomic_write_text(self.path, json.dumps(self.doc, indent=2, default=json_default) + "\n")
+        atomic_write_text(self.path, dumps(self.doc, indent=2) + "\n")

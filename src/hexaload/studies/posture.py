@@ -19,7 +19,6 @@ Angles at this interface are in degrees, forces in N.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +28,7 @@ import numpy as np
 
 from hexaload import paper
 from hexaload.io import progress, table_to_markdown, write_csv
+from hexaload.io.jsonio import dumps
 from hexaload.model import (
     Design,
     Mechanism,
@@ -366,7 +366,7 @@ def run_compare_posture(
         save_figure(surfaces_figure(grids, title=name), tmp / "posture_surfaces.png")
         save_figure(reduction_heatmap(grids, title=name), tmp / "posture_reduction.png")
         summary = {"design_name": name, "design": comp.design.tolist(), **comp.summary()}
-        atomic_write_text(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
+        atomic_write_text(tmp / "summary.json", dumps(summary, indent=2) + "\n")
         atomic_write_text(tmp / "summary.md", _summary_markdown(comp, name))
         write_run_info(tmp, command=command, config=config, seed=None)
     return [out_dir / n for n in names]

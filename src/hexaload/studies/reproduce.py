@@ -9,7 +9,6 @@ study loses at most the stage it was in (the long stages checkpoint themselves a
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -20,7 +19,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from hexaload import paper
 from hexaload.io import atomic_write_text
+from hexaload.io.jsonio import dumps
 from hexaload.model.design import Design, Rig
+from hexaload.runs.guard import output_guard
 from hexaload.runs.metadata import write_run_info
 from hexaload.runs.steps import StepLog
 
@@ -79,7 +80,7 @@ def _stage_indices(ctx: Context):
     d = ctx.stage_dir("01_indices")
     labels = ["baseline", "paper-optimum"]
     records = index_records(labels, [Design.from_name(n) for n in labels], ctx.rig)
-    atomic_write_text(d / "indices.json", json.dumps(records, indent=2) + "\n")
+    atomic_write_text(d / "indices.json", dumps(records, indent=2) + "\n")
     text = "## Indices of the paper's designs (SPEC §5) against Table 4\n\n" + score_markdown(
         score_rig(ctx.rig, refit_rigidity=False)
     )
@@ -481,7 +482,8 @@ def reproduce(
     only : list of str, optional
         Run just these stages (names of :data:`STAGES`).
     redo : bool
-        Run stages again even if ``stages.json`` marks them done.
+        Run stages again even if ``stages.json`` marks them done. The rig and settings must be
+        the recorded ones (a study is never relabelled; other settings need a new folder).
     on_stage : callable, optional
         Called with ``(stage name, "start" | "done" | "skip")``.
 
@@ -498,12 +500,18 @@ def reproduce(
         if unknown:
             raise ValueError(f"unknown stage(s) {', '.join(unknown)}; stages: {', '.join(names)}")
     out = Path(out)
+    with output_guard(out, kind="reproduce", check_run_folders=False):
+        return _reproduce(out, rig, settings, only=only, redo=redo, show_progress=show_progress, on_stage=on_stage)
+
+
+def _reproduce(out: Path, rig: Rig, settings: ReproduceSettings, *, only, redo, show_progress, on_stage) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     log = StepLog(out / STATUS, steps_key="stages")
     config = {"rig": rig.model_dump(), "settings": settings.model_dump()}
-    if not redo:
-        log.check_config(config, what=f"{out} holds a study with another rig or settings",
-                         hint="use a new folder, or redo=True to overwrite it")
+    # redo reruns stages with the study's own settings; other settings would leave the stages
+    # not redone labelled with settings they were not made with, so they are always refused
+    log.check_config(config, what=f"{out} holds a study with another rig or settings",
+                     hint="use a new folder (redo=True reruns stages with the recorded settings only)")
     log.set_config(config)
     write_run_info(out, command="reproduce", config=config, seed=settings.seed)
     ctx = Context(out=out, rig=rig, settings=settings, show_progress=show_progress)

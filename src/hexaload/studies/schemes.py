@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from hexaload.io.jsonio import dumps
 from hexaload.model.vocabulary import GENE_NAMES, INDEX_KEYS, OBJECTIVE_LABELS, OBJECTIVES
 from hexaload.optimisation.ranking import RANKINGS, ideal_nadir, rank_front
 from hexaload.optimisation.schemes import SCHEMES
@@ -190,7 +191,6 @@ def write_comparison(
 
     All files are staged and moved into ``out_dir`` together when every one is written.
     """
-    import json
 
     from hexaload.io import atomic_write_text, save_figure, staged_dir, write_csv
     from hexaload.runs.metadata import write_run_info
@@ -238,7 +238,7 @@ def write_comparison(
                 for label, f, t, m in zip(unique_labels(comp.fronts), comp.fronts, comp.top, comp.means, strict=True)
             ],
         }
-        atomic_write_text(tmp / "comparison.json", json.dumps(summary, indent=2) + "\n")
+        atomic_write_text(tmp / "comparison.json", dumps(summary, indent=2) + "\n")
         write_run_info(tmp, command=command, config=config or {"runs": [str(f.run_dir) for f in comp.fronts]}, seed=None)
     return [out_dir / n for n in names]
 

@@ -34,7 +34,6 @@ Steps of :func:`select_design`:
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from hexaload import paper
+from hexaload.io.jsonio import dumps
 from hexaload.model.design import Design, Rig
 from hexaload.model.indices import IndexSettings
 from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVE_LABELS, OBJECTIVES
@@ -431,7 +431,7 @@ def write_selection(
         "run.json",
     ]
     with staged_dir(out_dir) as tmp:
-        atomic_write_text(tmp / "selected.json", json.dumps(sel.summary(), indent=2) + "\n")
+        atomic_write_text(tmp / "selected.json", dumps(sel.summary(), indent=2) + "\n")
         rows = table4_rows(sel.baseline_full, sel.full_objectives, _run_column(sel))
         write_csv(tmp / "table4.csv", rows)
         atomic_write_text(tmp / "table4.md", table4_markdown(rows, model=f.model))

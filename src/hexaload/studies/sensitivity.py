@@ -8,7 +8,6 @@ their definitions are :mod:`hexaload.surrogate.sensitivity` and :mod:`hexaload.s
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from hexaload.io import atomic_write_text, save_figure, staged_dir, table_to_markdown, write_csv
+from hexaload.io.jsonio import dumps
 from hexaload.model.vocabulary import GENE_NAMES, GENE_SYMBOLS, OBJECTIVE_LABELS, OBJECTIVES
 from hexaload.runs.metadata import write_run_info
 from hexaload.surrogate.eta import eta_document, eta_from_sensitivity
@@ -142,7 +142,7 @@ def write_sensitivity(
     imp, m, clipped, sob, doc, st = report.importance, report.sensitivity, report.clipped, report.sobol, report.eta, report.settings
     etas = {o: np.asarray(doc["eta"][ETA_KEYS[o]], dtype=float) for o in OBJECTIVES}
     with staged_dir(out) as tmp:
-        atomic_write_text(tmp / "eta.json", json.dumps(doc, indent=2) + "\n")
+        atomic_write_text(tmp / "eta.json", dumps(doc, indent=2) + "\n")
         rows: dict[str, list[Any]] = {k: [] for k in ("objective", "gene", "gcv", "rss", "nsubsets", "m", "clipped",
                                                         "w", "eta", "S1", "S1_conf", "ST", "ST_conf")}  # fmt: skip
         for o in OBJECTIVES:

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from hexaload.io.jsonio import dumps
 from hexaload.model.design import Design, Rig
 from hexaload.model.geometry import mechanism
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
@@ -156,7 +157,6 @@ def write_tolerance(
 ) -> str:
     """Write ``samples.csv``, ``summary.json``, ``summary.md``, ``tolerance.png`` and ``run.json``
     into folder ``out``; returns the Markdown summary table."""
-    import json
 
     from hexaload.io import atomic_write_text, save_figure, table_to_markdown, write_csv
     from hexaload.runs.metadata import write_run_info
@@ -175,7 +175,7 @@ def write_tolerance(
         },
     )
     summary = result.summary()
-    atomic_write_text(out / "summary.json", json.dumps({"summary": summary, "limits": result.limit_counts()}, indent=2) + "\n")
+    atomic_write_text(out / "summary.json", dumps({"summary": summary, "limits": result.limit_counts()}, indent=2) + "\n")
     rows = [[k, s["nominal"], s["mean"], s["std"], s["q05"], s["q95"]] for k, s in summary.items()]
     md = table_to_markdown(["index", "nominal", "mean", "std", "5 %", "95 %"], rows)
     atomic_write_text(out / "summary.md", f"Joint errors sigma = {result.sigma_joint_mm:g} mm, {n} samples, seed {result.seed}.\n\n" + md)

@@ -16,15 +16,17 @@ File format (``eta.json``, written by ``hexaload sensitivity``, read by ``hexalo
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_text
-from hexaload.io.jsonio import read_json
+from hexaload.io.jsonio import dumps, read_json
 from hexaload.model.vocabulary import GENE_NAMES
+
+#: Format tag of ``eta.json``.
+ETA_FORMAT = "hexaload-eta-1"
 
 __all__ = ["NORMALISATIONS", "SCHEMES", "eta_document", "eta_from_sensitivity", "read_eta_file", "write_eta_file"]
 
@@ -84,7 +86,7 @@ def eta_document(
     for k in ("gsi", "wsi", "gli"):
         eta[k] = eta_from_sensitivity(sensitivity[k], c=c, normalisation=normalisation, floor=floor).tolist()
     doc = {
-        "format": "hexaload-eta-1",
+        "format": ETA_FORMAT,
         "genes": list(GENE_NAMES),
         "c": float(c),
         "normalisation": normalisation,
@@ -107,7 +109,7 @@ def write_eta_file(
 ) -> dict[str, Any]:
     """Compute the eta vectors (:func:`eta_document`) and write them to ``path`` (atomically)."""
     doc = eta_document(sensitivity, c=c, normalisation=normalisation, floor=floor, criterion=criterion)
-    atomic_write_text(path, json.dumps(doc, indent=2) + "\n")
+    atomic_write_text(path, dumps(doc, indent=2) + "\n")
     return doc
 
 
@@ -115,11 +117,19 @@ def read_eta_file(path: str | Path) -> dict[str, np.ndarray]:
     """The eta vector of every scheme of :data:`SCHEMES` from an ``eta.json`` file."""
     path = Path(path)
     doc = read_json(path, missing=f"eta file {path} not found (run `hexaload sensitivity` first)")
+    if not isinstance(doc, dict) or doc.get("format") != ETA_FORMAT:
+        got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
+        raise ValueError(f"{path}: not a hexaload eta file (format {got!r}, expected {ETA_FORMAT!r})")
+    if not isinstance(doc.get("eta"), dict):
+        raise ValueError(f"{path}: no 'eta' table of the schemes' vectors")
     if doc.get("genes") != list(GENE_NAMES):
         raise ValueError(f"{path}: eta vectors are for genes {doc.get('genes')}, expected {list(GENE_NAMES)}")
     out = {}
     for s in SCHEMES:
-        v = np.asarray(doc.get("eta", {}).get(s, []), dtype=float)
+        try:
+            v = np.asarray(doc["eta"].get(s, []), dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{path}: eta of scheme {s!r} must be {len(GENE_NAMES)} numbers, got {doc['eta'].get(s)!r}") from None
         if v.shape != (len(GENE_NAMES),) or not np.all(np.isfinite(v)) or np.any(v < 0):
             raise ValueError(f"{path}: eta of scheme {s!r} must be {len(GENE_NAMES)} finite values >= 0, got {v.tolist()}")
         out[s] = v

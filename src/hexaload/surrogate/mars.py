@@ -647,10 +647,9 @@ class MARS:
                 nk=data["nk"],
                 thresh=data["thresh"],
             )
-        except (KeyError, TypeError, ValueError, IndexError) as exc:
+        except (KeyError, TypeError, ValueError, IndexError, OverflowError) as exc:
             raise ValueError(f"MARS JSON is incomplete or malformed: {type(exc).__name__}: {exc}") from None
-        if model.coef_.shape != (model.n_terms_,):
-            raise ValueError(f"MARS JSON has {model.coef_.size} coefficients for {model.n_terms_} selected terms")
+        _check_loaded(model)
         return model
 
     @classmethod
@@ -660,6 +659,8 @@ class MARS:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ValueError(f"MARS JSON text is not valid JSON: {exc}") from None
+        except RecursionError:
+            raise ValueError("MARS JSON text is not valid JSON: nested too deeply") from None
         return cls.from_dict(data)
 
     def save(self, path: str | Path) -> Path:
@@ -668,8 +669,38 @@ class MARS:
 
     @classmethod
     def load(cls, path: str | Path) -> MARS:
-        """Read a model written by :meth:`save`."""
-        return cls.from_json(Path(path).read_text(encoding="utf-8"))
+        """Read a model written by :meth:`save`; every problem is a ValueError naming the file."""
+        from hexaload.io.text import read_text
+
+        text = read_text(path, what="MARS model")
+        try:
+            return cls.from_json(text)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+
+
+def _check_loaded(model: MARS) -> None:
+    """Refuse a rebuilt model whose numbers cannot be a fitted MARS (ValueError)."""
+    p = model.n_features_in_
+    dirs, cuts = model.forward_dirs_, model.forward_cuts_
+    if model.coef_.shape != (model.n_terms_,):
+        raise ValueError(f"MARS JSON has {model.coef_.size} coefficients for {model.n_terms_} selected terms")
+    if not np.all(np.isfinite(model.coef_)):
+        bad = int(np.flatnonzero(~np.isfinite(model.coef_))[0])
+        raise ValueError(f"MARS JSON: coefficient {bad} is {model.coef_[bad]!r}; coefficients must be finite numbers")
+    if not np.isin(dirs, (-1, 0, 1, 2)).all():
+        bad = sorted(set(np.unique(dirs).tolist()) - {-1, 0, 1, 2})
+        raise ValueError(f"MARS JSON: hinge directions must be -1, 0, 1 or 2 (linear); got {', '.join(map(str, bad))}")
+    if dirs.shape[0] == 0 or np.any(dirs[0] != 0):
+        raise ValueError("MARS JSON: the first forward term must be the intercept (all directions 0)")
+    used = dirs != 0
+    if not np.all(np.isfinite(cuts[used & (dirs != 2)])):
+        raise ValueError("MARS JSON: every knot of a hinge must be a finite number")
+    sel = model.selected_terms_
+    if sel.size == 0 or sel.min() < 0 or sel.max() >= dirs.shape[0] or np.unique(sel).size != sel.size:
+        raise ValueError(f"MARS JSON: selected_terms must be distinct indices of the {dirs.shape[0]} forward terms")
+    if len(model.feature_names_) != p:
+        raise ValueError(f"MARS JSON: {len(model.feature_names_)} feature names for {p} inputs")
 
 
 def _least_squares(bx: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -24,7 +24,16 @@ from hexaload.model.design import GENE_BOUNDS
 from hexaload.model.vocabulary import GENE_NAMES, INDEX_KEYS, OBJECTIVE_LABELS, OBJECTIVES
 from hexaload.surrogate.eta import NORMALISATIONS
 from hexaload.surrogate.surrogates import SurrogateSet
-from hexaload.validation import ParameterError, check_int, check_option, check_real, check_seed, plain
+from hexaload.validation import (
+    MAX_SOBOL_N,
+    ParameterError,
+    check_int,
+    check_option,
+    check_real,
+    check_seed,
+    check_size,
+    plain,
+)
 
 __all__ = [
     "ETA_KEYS",
@@ -116,6 +125,8 @@ def check_sobol_args(
     """ValueError naming the argument (``name`` for ``n_base``) when a Sobol' setting is out of range."""
     if isinstance(n_base, bool) or not isinstance(n_base, int) or n_base < 16 or n_base & (n_base - 1):
         raise ParameterError(name, f"{name} must be a power of two >= 16 (Sobol' sequence), got {plain(n_base)}")
+    # N (d + 2) model runs of d = 5 genes, 3 objectives, and SALib's copies: about 1 KiB per base sample
+    check_size(n_base, name, MAX_SOBOL_N, 1024, minimum=16, items="base samples")
     check_seed(seed)
     check_int(num_resamples, "num_resamples", 10)
     check_real(conf_level, "conf_level", 0.0, 1.0, closed="neither")

@@ -10,7 +10,6 @@ Folder layout (what ``hexaload fit`` writes and ``hexaload optimize --models`` r
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,15 +17,24 @@ from typing import Any
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_text
-from hexaload.io.jsonio import json_default, read_json
+from hexaload.io.jsonio import dumps, read_json
 from hexaload.model.design import check_design_array
 from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
 from hexaload.surrogate.mars import MARS
 
-__all__ = ["MANIFEST", "SurrogateSet"]
+__all__ = ["MANIFEST", "MANIFEST_FORMAT", "SurrogateSet", "model_files"]
 
 #: Manifest file of a surrogate folder.
 MANIFEST = "surrogates.json"
+
+#: Format tag of the manifest.
+MANIFEST_FORMAT = "hexaload-surrogates-1"
+
+
+def model_files(folder: str | Path) -> list[Path]:
+    """The files of a surrogate folder that a reader of it uses: the manifest and the three models."""
+    folder = Path(folder)
+    return [folder / MANIFEST, *(folder / f"{o}.json" for o in OBJECTIVES)]
 
 
 @dataclass
@@ -64,8 +72,8 @@ class SurrogateSet:
         for o in OBJECTIVES:
             self.models[o].save(folder / f"{o}.json")
             files[o] = f"{o}.json"
-        manifest = {"format": "hexaload-surrogates-1", "genes": list(GENE_NAMES), "objectives": files, "info": self.info}
-        atomic_write_text(folder / MANIFEST, json.dumps(manifest, indent=2, default=json_default) + "\n")
+        manifest = {"format": MANIFEST_FORMAT, "genes": list(GENE_NAMES), "objectives": files, "info": self.info}
+        atomic_write_text(folder / MANIFEST, dumps(manifest, indent=2) + "\n")
         return folder
 
     @classmethod
@@ -73,13 +81,26 @@ class SurrogateSet:
         """Read a folder written by :meth:`save` (ValueError naming the file on any problem)."""
         folder = Path(folder)
         path = folder / MANIFEST
+        if folder.exists() and not folder.is_dir():
+            raise ValueError(f"{folder}: is a file; a surrogate folder (written by `hexaload fit`) is expected")
         manifest = read_json(path, missing=f"{folder}: not a surrogate folder (no {MANIFEST}; run `hexaload fit` first)")
+        if not isinstance(manifest, dict) or manifest.get("format") != MANIFEST_FORMAT:
+            got = manifest.get("format") if isinstance(manifest, dict) else type(manifest).__name__
+            raise ValueError(f"{path}: not a hexaload surrogate manifest (format {got!r}, expected {MANIFEST_FORMAT!r})")
         if manifest.get("genes") != list(GENE_NAMES):
             raise ValueError(f"{path}: models were fitted on genes {manifest.get('genes')}, expected {list(GENE_NAMES)}")
         files = manifest.get("objectives", {})
+        if not isinstance(files, dict):
+            raise ValueError(f"{path}: 'objectives' must map each objective to its model file")
+        info = manifest.get("info", {})
         models = {}
         for o in OBJECTIVES:
             if o not in files:
                 raise ValueError(f"{path}: no model listed for objective {o}")
-            models[o] = MARS.load(folder / files[o])
-        return cls(models=models, info=manifest.get("info", {}))
+            name = files[o]
+            if not isinstance(name, str) or Path(name).name != name:
+                raise ValueError(f"{path}: the model file of {o} must be a file name in {folder}, got {name!r}")
+            models[o] = MARS.load(folder / name)
+            if models[o].n_features_in_ != len(GENE_NAMES):
+                raise ValueError(f"{folder / name}: a model of {models[o].n_features_in_} inputs, expected the {len(GENE_NAMES)} genes")
+        return cls(models=models, info=info if isinstance(info, dict) else {})
