@@ -43,6 +43,7 @@ from pydantic import BaseModel, ConfigDict, field_validator
 from hexaload.campaign.bench import Measurement
 from hexaload.campaign.plan import build_model, read_toml_table
 from hexaload.model.rotations import rotation_from_axis_angle
+from hexaload.validation import MAX_TIMESERIES, check_size
 
 __all__ = [
     "TimeSeriesSettings",
@@ -182,6 +183,10 @@ def build_timeline(meas: Measurement, settings: TimeSeriesSettings, *, hold_s=No
     c = meas.plan.conditions
     N = len(c)
     holds = np.full(N, settings.hold_s) if hold_s is None else np.asarray(hold_s, dtype=float).reshape(N)
+    # samples of the whole series (ramps and holds of every condition), 8 channels of 8 bytes and the time
+    total_s = float(np.sum(holds)) + N * 2 * settings.ramp_s
+    check_size(settings.sample_rate_hz, "sample_rate_hz", MAX_TIMESERIES, 80, count=total_s * settings.sample_rate_hz,
+               items="time-series samples")  # fmt: skip
     enc = meas.reached_lengths - meas.leg_offsets_mm
     F = meas.measured
     omit = {int(k) for k in omit}

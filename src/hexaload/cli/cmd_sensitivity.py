@@ -26,10 +26,10 @@ def register(app: typer.Typer) -> None:
         from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
         from hexaload.studies.sensitivity import run_sensitivity
         from hexaload.surrogate.sensitivity import ETA_KEYS
-        from hexaload.surrogate.surrogates import model_files
 
         if out is None or out.absolute() == models.absolute():  # eta.json beside the models, where optimize looks
-            guard_output(models, kind="sensitivity", inputs={"models": model_files(models)}, may_write_into=("fit",))
+            # its own files beside the models (eta.json, importance.csv, ...), never the models themselves
+            guard_output(models, kind="sensitivity", may_write_into=("fit",))
         else:
             guard_output(out, kind="sensitivity", inputs={"models": models})
         rep = run_sensitivity(models, out, c=c, normalisation=normalisation, floor=floor, sobol_n=sobol_n, seed=seed)

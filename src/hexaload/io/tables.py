@@ -21,6 +21,8 @@ def format_number(x: Any, digits: int = 6) -> str:
     """Compact text of a number for tables (``repr``-exact for floats in CSV when digits=17)."""
     if isinstance(x, str):
         return x
+    if x is None:  # a NaN read back from strict JSON (null)
+        return "nan"
     if isinstance(x, bool | np.bool_):
         return str(bool(x)).lower()
     if isinstance(x, int | np.integer):

@@ -51,9 +51,9 @@ def read_text(path: str | Path, *, what: str = "file") -> str:
     try:
         data = path.read_bytes()
     except IsADirectoryError:
-        raise ValueError(f"cannot read {what} {path}: it is a folder, not a file") from None
+        raise ValueError(f"cannot read {path} ({what}): it is a folder, not a file") from None
     except FileNotFoundError:
-        raise ValueError(f"cannot read {what} {path}: no such file") from None
+        raise ValueError(f"cannot read {path} ({what}): no such file") from None
     except OSError as exc:
-        raise ValueError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+        raise ValueError(f"cannot read {path} ({what}): {exc.strerror or exc}") from None
     return decode_text(data, path)

@@ -131,7 +131,8 @@ class RunFront:
 def check_front_is_final(run_dir: str | Path, info: dict[str, Any], table: FrontTable) -> None:
     """Refuse a ``front.csv`` that is not the front of the run's last generation.
 
-    The run must have finished (its checkpoint marked complete at the generation ``run.json``
+    A folder without a checkpoint (a front exported on its own) is not checked. Otherwise the
+    run must have finished (its checkpoint marked complete at the generation ``run.json``
     asks for: a run extended with ``resume`` and interrupted is not), and the front's rows must
     be members of the checkpointed final population.
 
@@ -143,7 +144,7 @@ def check_front_is_final(run_dir: str | Path, info: dict[str, Any], table: Front
     run_dir = Path(run_dir)
     ck = load_checkpoint(run_dir)
     if ck is None:
-        raise ValueError(f"{run_dir}: no checkpoint/state.json, so front.csv cannot be checked against the run")
+        return  # a front exported without its checkpoint: nothing to check it against
     n_gen = (info.get("config") or {}).get("n_gen")
     if not ck.completed or (isinstance(n_gen, int) and ck.generation != n_gen):
         raise ValueError(

@@ -31,6 +31,7 @@ from hexaload.model.design import Design, Rig
 from hexaload.model.indices import IndexSettings, compute_indices
 from hexaload.paper import TABLE4 as PAPER_TABLE4
 from hexaload.parallel import map_tasks
+from hexaload.validation import MAX_MONTE_CARLO, check_size
 
 __all__ = [
     "CONTINUOUS_PARAMETERS",
@@ -211,8 +212,7 @@ def calibrate(
     from scipy.optimize import minimize
     from scipy.stats import qmc
 
-    if n_samples < 1:
-        raise ValueError(f"n_samples must be at least 1, got {n_samples}")
+    check_size(n_samples, "n_samples", MAX_MONTE_CARLO, 2048, items="rigs per loading side")
     if refine < 0:
         raise ValueError(f"refine must be non-negative, got {refine}")
     space = CalibrationSpace() if space is None else space

@@ -74,7 +74,7 @@ from hexaload.runs.metadata import write_run_info
 from hexaload.runs.nsga2 import run_nsga2
 from hexaload.runs.settings import normalise, problem_fingerprint
 from hexaload.runs.steps import read_step, write_step
-from hexaload.validation import check_int, check_subset, check_type
+from hexaload.validation import MAX_SEEDS, check_int, check_size, check_subset, check_type
 
 __all__ = [
     "DONE_FILE",
@@ -129,6 +129,7 @@ def objective_pairs(labels: ProblemLabels) -> list[tuple[int, int]]:
 
 def _check_seeds(seeds: Sequence[int]) -> tuple[int, ...]:
     seeds = check_subset(seeds, "seeds")
+    check_size(len(seeds), "seeds", MAX_SEEDS, 0, items="seeds")
     return tuple(check_int(s, "seeds", 0) for s in seeds)
 
 

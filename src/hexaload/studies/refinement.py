@@ -37,7 +37,7 @@ from hexaload.runs.mechanism import run_scheme
 from hexaload.runs.metadata import write_run_info
 from hexaload.runs.steps import read_step, write_step
 from hexaload.surrogate.fitting import fit_surrogates
-from hexaload.validation import check_int
+from hexaload.validation import MAX_ROUNDS, check_size
 
 __all__ = ["RefinementResult", "refine_surrogates", "write_rounds"]
 
@@ -121,7 +121,7 @@ def refine_surrogates(
         The full model of the evaluations.
     degree, nk : MARS settings (``nk`` None: earth's default).
     """
-    rounds = check_int(rounds, "rounds", 1)
+    rounds = check_size(rounds, "rounds", MAX_ROUNDS, 0, items="rounds")
     X = np.asarray(X0, dtype=float)
     Y = np.asarray(Y0, dtype=float)
     if X.ndim != 2 or X.shape[1] != len(GENE_NAMES) or Y.shape != (X.shape[0], len(OBJECTIVES)):

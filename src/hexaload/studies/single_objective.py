@@ -42,7 +42,7 @@ from hexaload.optimisation.labels import problem_labels
 from hexaload.runs.metadata import write_run_info
 from hexaload.runs.settings import normalise, problem_fingerprint
 from hexaload.runs.steps import read_step, write_step
-from hexaload.validation import check_int, check_subset, check_type
+from hexaload.validation import MAX_SEEDS, check_int, check_size, check_subset, check_type
 
 __all__ = [
     "DEFAULT_TASK_SETTINGS",
@@ -169,6 +169,7 @@ def single_objective_study(
     tasks = check_subset(tasks, "tasks", TASKS)
     variants = check_subset(variants, "variants", VARIANTS)
     seeds = tuple(check_int(s, "seeds", 0) for s in check_subset(seeds, "seeds"))
+    check_size(len(seeds), "seeds", MAX_SEEDS, 0, items="seeds")
     per_task = _task_settings(settings, tasks)
     if "weighted" in variants:
         missing = [t for t in tasks if t not in eta]

@@ -23,6 +23,7 @@ from hexaload.model.design import Design, Rig
 from hexaload.model.geometry import mechanism
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
 from hexaload.parallel import map_tasks
+from hexaload.validation import MAX_MONTE_CARLO, check_size
 
 __all__ = [
     "write_tolerance","ToleranceResult", "perturbed_mechanism", "tolerance_study"]
@@ -128,8 +129,7 @@ def tolerance_study(
     """
     if not (np.isfinite(sigma_joint_mm) and sigma_joint_mm >= 0):
         raise ValueError(f"sigma_joint_mm must be finite and >= 0 mm, got {sigma_joint_mm}")
-    if not 1 <= n_samples <= 1_000_000:
-        raise ValueError(f"n_samples must lie in [1, 1000000], got {n_samples}")
+    check_size(n_samples, "n_samples", MAX_MONTE_CARLO, 2048, items="perturbed rigs")
     rig = Rig() if rig is None else rig
     settings = IndexSettings() if settings is None else settings
     rng = np.random.default_rng(seed)
