@@ -222,7 +222,7 @@ MAX_SEEDS = 1_000  # seeds of a comparison study (--seeds)
 MAX_ROUNDS = 100  # refinement rounds
 MAX_SOBOL_N = 2**18  # Sobol' base samples (--sobol-n)
 MAX_MONTE_CARLO = 100_000  # perturbed rigs (tolerance --n), calibration samples
-MAX_POSES = 2_000_000  # grid points of a workspace map
+MAX_POSES = 1_000_000  # grid points of a workspace map
 MAX_CONDITIONS = 100_000  # conditions of a test plan
 MAX_TIMESERIES = 20_000_000  # samples of a simulated time series
 

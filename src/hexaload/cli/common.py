@@ -60,6 +60,8 @@ PARAMETER_FLAGS: dict[str, str] = {
     "phi_step_deg": "--phi-step",
     "n_psi": "--n-psi",
     "timeseries": "--timeseries",
+    "n": "--n",
+    "sample_rate_hz": "--sample-rate",
     "train": "--train",
     "holdout": "--holdout",
     "designs": "--designs",

@@ -132,6 +132,12 @@ def tolerance_study(
     check_size(n_samples, "n_samples", MAX_MONTE_CARLO, 2048, items="perturbed rigs")
     rig = Rig() if rig is None else rig
     settings = IndexSettings() if settings is None else settings
+    nom = compute_indices(design, rig, settings)
+    if not (np.isfinite(nom.gsi_kn_per_um) and np.isfinite(nom.gli)):
+        raise ValueError(
+            "design: has no home pose on this rig (its indices are undefined), so there is no spread of them "
+            "to study; check the rig (base_radius, dead_length, home_fraction) and the design"
+        )
     rng = np.random.default_rng(seed)
     eb = rng.normal(0.0, sigma_joint_mm, (n_samples, 6, 3))
     ep = rng.normal(0.0, sigma_joint_mm, (n_samples, 6, 3))
@@ -139,7 +145,6 @@ def tolerance_study(
     tasks = [(design, rig, settings, eb[i : i + chunk], ep[i : i + chunk]) for i in range(0, n_samples, chunk)]
     done = None if on_progress is None else (lambda t, _r: on_progress(t[3].shape[0]))
     res = np.concatenate(map_tasks(_task, tasks, jobs=jobs, on_done=done), axis=0)
-    nom = compute_indices(design, rig, settings)
     nominal = {"wsi_deg": float(nom.wsi_deg), "gsi_kn_per_um": float(nom.gsi_kn_per_um), "gli": float(nom.gli)}
     return ToleranceResult(
         nominal=nominal,
@@ -156,13 +161,18 @@ def write_tolerance(
     result: ToleranceResult, out: str | Path, *, label: str, config: dict[str, Any], command: str = "tolerance"
 ) -> str:
     """Write ``samples.csv``, ``summary.json``, ``summary.md``, ``tolerance.png`` and ``run.json``
-    into folder ``out``; returns the Markdown summary table."""
+    into folder ``out`` (staged, moved in together: a failure writes nothing); returns the
+    Markdown summary table."""
+    from hexaload.io import staged_dir
 
+    with staged_dir(out) as tmp:
+        return _write_tolerance(result, tmp, label=label, config=config, command=command)
+
+
+def _write_tolerance(result: ToleranceResult, out: Path, *, label: str, config: dict[str, Any], command: str) -> str:
     from hexaload.io import atomic_write_text, save_figure, table_to_markdown, write_csv
     from hexaload.runs.metadata import write_run_info
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     n = result.wsi_deg.size
     write_csv(
         out / "samples.csv",

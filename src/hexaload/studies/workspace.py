@@ -72,8 +72,8 @@ def workspace_maps(
         raise ValueError(f"n_psi must lie in [2, 2000], got {n_psi}")
     rig = Rig() if rig is None else rig
     x = design.to_array()
-    # the maps evaluate n_phi x n_psi poses at once: about 2 KiB each (6 legs, joints, forces)
-    check_size(phi_step_deg, "phi_step_deg", MAX_POSES, 2048, count=(360.0 / phi_step_deg + 1) * n_psi, items="poses")
+    # the maps evaluate n_phi x n_psi poses: about 0.5 KiB each (6 legs, joints, forces), an estimate
+    check_size(phi_step_deg, "phi_step_deg", MAX_POSES, 512, count=(360.0 / phi_step_deg + 1) * n_psi, items="poses")
     phi = np.deg2rad(np.arange(0.0, 360.0 + 1e-9, phi_step_deg))
     psi_b, limit = workspace_boundary(x, rig, phi=phi, settings=settings)
     res = compute_indices(x, rig, settings)
