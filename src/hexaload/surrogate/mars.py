@@ -50,6 +50,7 @@ from hexaload.surrogate._mars_forward import (
 from hexaload.surrogate._mars_gcv import effective_parameters
 from hexaload.surrogate._mars_importance import CRITERIA, evimp_raw, scale_importance
 from hexaload.surrogate._mars_prune import backward_prune
+from hexaload.validation import plain
 
 __all__ = ["MARS", "NotFittedError"]
 
@@ -687,7 +688,7 @@ def _check_loaded(model: MARS) -> None:
         raise ValueError(f"MARS JSON has {model.coef_.size} coefficients for {model.n_terms_} selected terms")
     if not np.all(np.isfinite(model.coef_)):
         bad = int(np.flatnonzero(~np.isfinite(model.coef_))[0])
-        raise ValueError(f"MARS JSON: coefficient {bad} is {model.coef_[bad]!r}; coefficients must be finite numbers")
+        raise ValueError(f"MARS JSON: coefficient {bad} is {plain(model.coef_[bad])}; coefficients must be finite numbers")
     if not np.isin(dirs, (-1, 0, 1, 2)).all():
         bad = sorted(set(np.unique(dirs).tolist()) - {-1, 0, 1, 2})
         raise ValueError(f"MARS JSON: hinge directions must be -1, 0, 1 or 2 (linear); got {', '.join(map(str, bad))}")
