@@ -18,7 +18,21 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 settings.register_profile(
     "ci", max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
 )
-settings.load_profile("ci")
+# run on purpose: HYPOTHESIS_PROFILE=long python -m pytest -q (new random examples each run)
+settings.register_profile(
+    "long", max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=False
+)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def pytest_collection_finish(session):
+    """With ``HEXALOAD_MIN_TESTS=N`` (set by ``.ci/run``), fail when fewer than N tests were collected."""
+    floor = os.environ.get("HEXALOAD_MIN_TESTS")
+    if floor and len(session.items) < int(floor):
+        raise pytest.UsageError(
+            f"only {len(session.items)} tests collected, expected at least {floor} (HEXALOAD_MIN_TESTS): "
+            "a test module failed to import or was lost"
+        )
 
 
 def design_strategy():
