@@ -161,3 +161,24 @@ def test_vector_pm_default_mutation_probability():
     assert float(pm.prob.value if hasattr(pm.prob, "value") else pm.prob) == 1.0
     assert pm.check(5)["prob_var"].tolist() == [0.2] * 5
     assert VectorPM(20.0, prob_var=0.5).check(4)["prob_var"].tolist() == [0.5] * 4
+
+
+# ---------------------------------------------------------------------------------------------
+# operator defaults (mutants of optimisation/operators.py that survived the suite; docs/testing.md)
+
+
+def test_operator_defaults_are_the_documented_ones():
+    from hexaload.optimisation.operators import VectorPM, polynomial_mutation, sbx
+
+    assert float(VectorPM(20.0, prob=0.5).prob.value if hasattr(VectorPM(20.0, prob=0.5).prob, "value")
+                 else VectorPM(20.0, prob=0.5).prob) == 0.5  # fmt: skip
+    X = np.full((50, 5), 0.5)
+    lo, hi = np.zeros(5), np.ones(5)
+    # default at_least_once=False: with p_m = 0 nothing moves
+    assert np.array_equal(polynomial_mutation(X, lo, hi, 20.0, 0.0, np.random.default_rng(0)), X)
+    # default prob_var = prob_exch = 0.5: about half the genes of children differ from their parents
+    a = np.zeros((400, 5)) + 0.2
+    b = np.zeros((400, 5)) + 0.8
+    c1, c2 = sbx(a, b, lo, hi, 20.0, rng=np.random.default_rng(1))
+    changed = np.mean(~np.isclose(c1, a) & ~np.isclose(c1, b))
+    assert 0.35 < changed < 0.65

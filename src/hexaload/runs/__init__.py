@@ -11,8 +11,9 @@ Settings (:mod:`~hexaload.runs.settings`)
 Finished steps (:mod:`~hexaload.runs.steps`)
     :func:`write_step`, :func:`read_step`, :class:`StepLog` — one record per finished run,
     round or stage, reused when its settings match.
-One writer per output (:mod:`~hexaload.runs.lock`)
-    :class:`OutputLock`, :func:`output_lock`.
+One writer per output (:mod:`~hexaload.runs.guard`, :mod:`~hexaload.runs.lock`)
+    :func:`output_guard`, :class:`OutputGuard` — lock, inputs never outputs, shape and run-folder
+    checks before any work; :class:`OutputLock`, :func:`output_lock`.
 NSGA-II run folders (:mod:`~hexaload.runs.nsga2`, :mod:`~hexaload.runs.checkpoint`, :mod:`~hexaload.runs.fronts`)
     :func:`run_nsga2`, :class:`RunRecorder` — the in-memory algorithm of
     :mod:`hexaload.optimisation.nsga2` with a per-generation recorder; :func:`load_checkpoint`;
@@ -29,6 +30,7 @@ See ``docs/architecture.md``.
 
 from hexaload.runs.checkpoint import Checkpoint, load_checkpoint
 from hexaload.runs.fronts import FrontTable, population_columns, read_front, read_history
+from hexaload.runs.guard import OutputGuard, output_guard
 from hexaload.runs.lock import OutputLock, output_lock
 from hexaload.runs.mechanism import RunFront, read_run_front, run_scheme
 from hexaload.runs.metadata import package_versions, read_run_info, sidecar_path, write_run_info, write_sidecar_info
@@ -40,6 +42,7 @@ from hexaload.runs.steps import StepLog, read_step, write_step
 __all__ = [
     "Checkpoint",
     "FrontTable",
+    "OutputGuard",
     "OutputLock",
     "RunFront",
     "RunRecorder",
@@ -50,6 +53,7 @@ __all__ = [
     "differences",
     "load_checkpoint",
     "normalise",
+    "output_guard",
     "output_lock",
     "package_versions",
     "population_columns",
