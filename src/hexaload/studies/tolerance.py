@@ -18,10 +18,12 @@ from typing import Any
 
 import numpy as np
 
+from hexaload.io.jsonio import dumps
 from hexaload.model.design import Design, Rig
 from hexaload.model.geometry import mechanism
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
 from hexaload.parallel import map_tasks
+from hexaload.validation import MAX_MONTE_CARLO, check_size
 
 __all__ = [
     "write_tolerance","ToleranceResult", "perturbed_mechanism", "tolerance_study"]
@@ -127,10 +129,15 @@ def tolerance_study(
     """
     if not (np.isfinite(sigma_joint_mm) and sigma_joint_mm >= 0):
         raise ValueError(f"sigma_joint_mm must be finite and >= 0 mm, got {sigma_joint_mm}")
-    if not 1 <= n_samples <= 1_000_000:
-        raise ValueError(f"n_samples must lie in [1, 1000000], got {n_samples}")
+    check_size(n_samples, "n_samples", MAX_MONTE_CARLO, 2048, items="perturbed rigs")
     rig = Rig() if rig is None else rig
     settings = IndexSettings() if settings is None else settings
+    nom = compute_indices(design, rig, settings)
+    if not (np.isfinite(nom.gsi_kn_per_um) and np.isfinite(nom.gli)):
+        raise ValueError(
+            "design: has no home pose on this rig (its indices are undefined), so there is no spread of them "
+            "to study; check the rig (base_radius, dead_length, home_fraction) and the design"
+        )
     rng = np.random.default_rng(seed)
     eb = rng.normal(0.0, sigma_joint_mm, (n_samples, 6, 3))
     ep = rng.normal(0.0, sigma_joint_mm, (n_samples, 6, 3))
@@ -138,7 +145,6 @@ def tolerance_study(
     tasks = [(design, rig, settings, eb[i : i + chunk], ep[i : i + chunk]) for i in range(0, n_samples, chunk)]
     done = None if on_progress is None else (lambda t, _r: on_progress(t[3].shape[0]))
     res = np.concatenate(map_tasks(_task, tasks, jobs=jobs, on_done=done), axis=0)
-    nom = compute_indices(design, rig, settings)
     nominal = {"wsi_deg": float(nom.wsi_deg), "gsi_kn_per_um": float(nom.gsi_kn_per_um), "gli": float(nom.gli)}
     return ToleranceResult(
         nominal=nominal,
@@ -155,14 +161,18 @@ def write_tolerance(
     result: ToleranceResult, out: str | Path, *, label: str, config: dict[str, Any], command: str = "tolerance"
 ) -> str:
     """Write ``samples.csv``, ``summary.json``, ``summary.md``, ``tolerance.png`` and ``run.json``
-    into folder ``out``; returns the Markdown summary table."""
-    import json
+    into folder ``out`` (staged, moved in together: a failure writes nothing); returns the
+    Markdown summary table."""
+    from hexaload.io import staged_dir
 
+    with staged_dir(out) as tmp:
+        return _write_tolerance(result, tmp, label=label, config=config, command=command)
+
+
+def _write_tolerance(result: ToleranceResult, out: Path, *, label: str, config: dict[str, Any], command: str) -> str:
     from hexaload.io import atomic_write_text, save_figure, table_to_markdown, write_csv
     from hexaload.runs.metadata import write_run_info
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     n = result.wsi_deg.size
     write_csv(
         out / "samples.csv",
@@ -175,7 +185,7 @@ def write_tolerance(
         },
     )
     summary = result.summary()
-    atomic_write_text(out / "summary.json", json.dumps({"summary": summary, "limits": result.limit_counts()}, indent=2) + "\n")
+    atomic_write_text(out / "summary.json", dumps({"summary": summary, "limits": result.limit_counts()}, indent=2) + "\n")
     rows = [[k, s["nominal"], s["mean"], s["std"], s["q05"], s["q95"]] for k, s in summary.items()]
     md = table_to_markdown(["index", "nominal", "mean", "std", "5 %", "95 %"], rows)
     atomic_write_text(out / "summary.md", f"Joint errors sigma = {result.sigma_joint_mm:g} mm, {n} samples, seed {result.seed}.\n\n" + md)

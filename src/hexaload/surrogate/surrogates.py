@@ -13,7 +13,6 @@ Folder layout (what ``hexaload fit`` writes and ``hexaload optimize`` reads)::
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,15 +20,24 @@ from typing import Any
 import numpy as np
 
 from hexaload.io.atomic import atomic_write_text
-from hexaload.io.jsonio import json_default, read_json
+from hexaload.io.jsonio import dumps, read_json
 from hexaload.model.design import check_design_array
 from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
 from hexaload.surrogate.mars import MARS
 
-__all__ = ["MANIFEST", "SurrogateSet"]
+__all__ = ["MANIFEST", "MANIFEST_FORMAT", "SurrogateSet", "model_files"]
 
 #: Manifest file of a surrogate folder.
 MANIFEST = "surrogates.json"
+
+#: Format tag of the manifest.
+MANIFEST_FORMAT = "hexaload-surrogates-1"
+
+
+def model_files(folder: str | Path) -> list[Path]:
+    """The files of a surrogate folder that a reader of it uses: the manifest and the three models."""
+    folder = Path(folder)
+    return [folder / MANIFEST, *(folder / f"{o}.json" for o in OBJECTIVES)]
 
 
 @dataclass
@@ -98,8 +106,8 @@ class SurrogateSet:
         for o in self.outputs:
             self.models[o].save(folder / f"{o}.json")
             files[o] = f"{o}.json"
-        manifest = {"format": "hexaload-surrogates-1", "genes": list(self.inputs), "objectives": files, "info": self.info}
-        atomic_write_text(folder / MANIFEST, json.dumps(manifest, indent=2, default=json_default) + "\n")
+        manifest = {"format": MANIFEST_FORMAT, "genes": list(self.inputs), "objectives": files, "info": self.info}
+        atomic_write_text(folder / MANIFEST, dumps(manifest, indent=2) + "\n")
         return folder
 
     @classmethod
@@ -118,19 +126,30 @@ class SurrogateSet:
         """
         folder = Path(folder)
         path = folder / MANIFEST
+        if folder.exists() and not folder.is_dir():
+            raise ValueError(f"{folder}: is a file; a surrogate folder (written by `hexaload fit`) is expected")
         manifest = read_json(path, missing=f"{folder}: not a surrogate folder (no {MANIFEST}; run `hexaload fit` first)")
+        if not isinstance(manifest, dict) or manifest.get("format") != MANIFEST_FORMAT:
+            got = manifest.get("format") if isinstance(manifest, dict) else type(manifest).__name__
+            raise ValueError(f"{path}: not a hexaload surrogate manifest (format {got!r}, expected {MANIFEST_FORMAT!r})")
         genes = manifest.get("genes")
         if inputs is not None and genes != list(inputs):
             raise ValueError(f"{path}: models were fitted on genes {genes}, expected {list(inputs)}")
-        if not isinstance(genes, list) or not all(isinstance(g, str) for g in genes):
+        if not isinstance(genes, list) or not genes or not all(isinstance(g, str) for g in genes):
             raise ValueError(f"{path}: 'genes' must be a list of input names, got {genes!r}")
         files = manifest.get("objectives", {})
         if not isinstance(files, dict):
-            raise ValueError(f"{path}: 'objectives' must map index names to model files, got {files!r}")
+            raise ValueError(f"{path}: 'objectives' must map each objective to its model file")
+        info = manifest.get("info", {})
         wanted = list(files) if outputs is None else list(outputs)
         models = {}
         for o in wanted:
             if o not in files:
                 raise ValueError(f"{path}: no model listed for objective {o}")
-            models[o] = MARS.load(folder / files[o])
-        return cls(models=models, info=manifest.get("info", {}), inputs=tuple(genes))
+            name = files[o]
+            if not isinstance(name, str) or Path(name).name != name:
+                raise ValueError(f"{path}: the model file of {o} must be a file name in {folder}, got {name!r}")
+            models[o] = MARS.load(folder / name)
+            if models[o].n_features_in_ != len(genes):
+                raise ValueError(f"{folder / name}: a model of {models[o].n_features_in_} inputs, expected {len(genes)} ({', '.join(genes)})")
+        return cls(models=models, info=info if isinstance(info, dict) else {}, inputs=tuple(genes))
