@@ -518,7 +518,7 @@ def _reproduce(out: Path, rig: Rig, settings: ReproduceSettings, *, only, redo, 
     log.check_config(config, what=f"{out} holds a study with another rig or settings",
                      hint="use a new folder (redo=True reruns stages with the recorded settings only)")
     log.set_config(config)
-    write_run_info(out, command="reproduce", config={**config, "study": paper_study.source}, seed=settings.seed)
+    write_run_info(out, command="reproduce", config={**config, "study": "builtin:paper"}, seed=settings.seed)
     ctx = Context(out=out, rig=rig, settings=settings, show_progress=show_progress)
     for name, fn in STAGES:
         if log.done(name):
