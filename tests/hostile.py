@@ -105,6 +105,8 @@ WRITERS: dict[str, dict] = {
     "compare-optimizers": {"args": ["compare-optimizers", "--models", "{models}", "--out", "{out}", "--seeds", "1", "--pop", "8", "--gen", "1", "--methods", "spea2", "-q"], "file": False},
     "compare-posture": {"args": ["compare-posture", "--design", "baseline", "--out", "{out}", "--psi-step", "5", "--phi-step", "90", "-q"], "file": False},
     "compare-schemes": {"args": ["compare-schemes", "--run", "{run}", "--out", "{out}", "--top", "2"], "file": False},
+    "design": {"args": ["design", "--study", "{study}", "--out", "{out}", "-q"], "file": False},
+    "study init": {"args": ["study", "init", "--out", "{out}"], "file": True},
     "evaluate": {"args": ["evaluate", "--designs", "{designs}", "--out", "{out}", "-q"], "file": True},
     "fit": {"args": ["fit", "--train", "{train}", "--holdout", "{train}", "--out", "{out}", "--folds", "2", "-q"], "file": False},
     "optimize": {"args": ["optimize", "--models", "{models}", "--seed", "1", "--pop", "8", "--gen", "2", "--out", "{out}", "-q"], "file": False},

@@ -25,13 +25,14 @@ from tests.hostile import WRITERS, assert_refused, cli, snapshot
 def inputs(tmp_path_factory, small_surrogate_dir):
     """Input files for every writer: they only need to exist (the guard comes first)."""
     d = tmp_path_factory.mktemp("inputs")
-    for name in ("plan.csv", "measured.csv", "channels.toml", "designs.csv", "train.csv"):
+    for name in ("plan.csv", "measured.csv", "channels.toml", "designs.csv", "train.csv", "study.toml"):
         (d / name).write_text("rod_length\n300\n", encoding="utf-8")
     run = d / "run"
     run.mkdir()
     (run / "run.json").write_text(json.dumps({"command": "optimize", "config": {}}), encoding="utf-8")
     return {"models": small_surrogate_dir, "plan": d / "plan.csv", "measured": d / "measured.csv",
-            "channels": d / "channels.toml", "designs": d / "designs.csv", "train": d / "train.csv", "run": run}  # fmt: skip
+            "channels": d / "channels.toml", "designs": d / "designs.csv", "train": d / "train.csv", "run": run,
+            "study": d / "study.toml"}  # fmt: skip
 
 
 def _args(name: str, out: Path, inputs: dict) -> list[str]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, guard_output
 
 #: Exit code when no design meets every constraint.
 EXIT_NO_FEASIBLE = 3
@@ -29,8 +29,9 @@ def register(app: typer.Typer) -> None:
         Writes OUT/selected.json, OUT/report.md and one folder per stage; run again to continue.
         """
         from hexaload.studies.design import run_design_study
-        from hexaload.studies.study_file import load_study
+        from hexaload.studies.study_file import BUILTIN_STUDIES, load_study
 
+        guard_output(out, kind="design", inputs={} if study in BUILTIN_STUDIES else {"study": Path(study)})
         st = load_study(study)
 
         def on_stage(name: str, what: str) -> None:

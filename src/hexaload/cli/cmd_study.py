@@ -16,13 +16,11 @@ def register(app: typer.Typer) -> None:
         overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing file."),
     ) -> None:
         """Write a commented study file to start from (it validates as it is)."""
+        from hexaload.cli.common import guard_output
         from hexaload.io import atomic_write_text
         from hexaload.studies.study_file import study_template
 
-        if out.exists() and not overwrite:
-            raise ValueError(f"{out} exists; pass --overwrite to replace it")
-        if out.is_dir():
-            raise ValueError(f"{out} is a folder; give a file name such as {out / 'study.toml'}")
+        guard_output(out, kind="study init", folder=False, replace=overwrite)
         atomic_write_text(out, study_template())
         typer.echo(f"wrote {out}; check it with `hexaload study check {out}`")
 

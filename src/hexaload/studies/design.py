@@ -62,6 +62,7 @@ from hexaload.optimisation.design_problem import (
     evaluate_space,
 )
 from hexaload.optimisation.pareto import nondominated
+from hexaload.runs.guard import output_guard
 from hexaload.runs.metadata import write_run_info
 from hexaload.runs.nsga2 import run_nsga2
 from hexaload.runs.steps import StepLog, read_step, write_step
@@ -422,6 +423,11 @@ def run_design_study(
     jobs = check_int(jobs, "jobs", 1)
     settings = IndexSettings() if settings is None else settings
     out = Path(out)
+    with output_guard(out, kind="design", check_run_folders=False):
+        return _run_design_study(study, out, settings, jobs, show_progress, on_stage)
+
+
+def _run_design_study(study, out: Path, settings, jobs, show_progress, on_stage) -> DesignResult:
     out.mkdir(parents=True, exist_ok=True)
     log = StepLog(out / STATUS, steps_key="stages")
     config = {"study": study.settings_record(), "index_settings": settings.model_dump(mode="json")}
