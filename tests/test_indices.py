@@ -10,12 +10,12 @@ from hypothesis import strategies as st
 from hexaload.model import (
     LIMIT_NAMES,
     Design,
-    jacobian,
     IndexSettings,
     Rig,
     check_poses,
     compute_indices,
     first_violation,
+    jacobian,
     load_index,
     loading_pose,
     mechanism,
@@ -94,6 +94,8 @@ def test_symmetric_wsi_search_equals_full_circle(x):
     assert sym.gsi_kn_per_um == pytest.approx(full.gsi_kn_per_um, rel=1e-9)
     assert sym.gli == pytest.approx(full.gli, rel=1e-9)
     assert sym.limit == full.limit
+    for key in ("peak_leg_force_n", "min_lsi_kn_per_um", "min_inverse_condition"):
+        assert getattr(sym, key) == pytest.approx(getattr(full, key), rel=1e-9, nan_ok=True), key
 
 
 def test_boundary_is_120_periodic_and_mirror_symmetric():
@@ -218,6 +220,7 @@ def test_batch_equals_one_by_one(rng):
         # bit-identical: a design's indices do not depend on the batch it is evaluated in
         for f in fields:
             a, b = getattr(batch, f)[i], getattr(one, f)
+            assert isinstance(b, np.ndarray) and b.shape == (), f  # one design: 0-d arrays
             assert a == b or (np.isnan(a) and np.isnan(b)), (i, f)
     two_d = compute_indices(X[:10].reshape(2, 5, 5))
     assert two_d.wsi_deg.shape == (2, 5)

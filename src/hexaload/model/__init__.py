@@ -20,7 +20,6 @@ from hexaload.model.design import (
 from hexaload.model.feasibility import CONSTRAINTS, Feasibility, check_poses, first_violation, inverse_condition
 from hexaload.model.geometry import Mechanism, mechanism
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, Indices, compute_indices, workspace_boundary
-from hexaload.model.registry import INDICES, IndexSpec, index_values
 from hexaload.model.kinematics import (
     ForwardResult,
     forward_kinematics,
@@ -31,6 +30,7 @@ from hexaload.model.kinematics import (
     pose_from_vector,
     pose_to_vector,
 )
+from hexaload.model.registry import INDICES, IndexSpec, index_values
 from hexaload.model.rotations import direction, rotation_tilt_torsion, rotation_zxz, zxz_from_rotation
 from hexaload.model.statics import (
     leg_forces,

@@ -602,12 +602,13 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 any_bad = True
         if any_bad:
             # the last ring scanned: only the decisions are needed, from the cheap bounds
-            W = batch[0]
+            W, y = batch[0], batch[1]
             for m in range(nb):
                 for i in range(6):
-                    nvec[i % 3] = batch[1][i % 3, m]
                     for jj in range(6):
                         Jn[i, jj] = W[i, jj, m]
+                for i in range(3):
+                    nvec[i] = y[i, m]  # still (n, 0): the batch was not rotated
                 if _singular_jn(thr, Jn, nvec, M, Inv, batch1):
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0

@@ -218,17 +218,17 @@ def compute_indices(
         )
     f = outf.reshape(shape + (_kernel.N_FLOAT_OUT,))
     i = outi.reshape(shape + (_kernel.N_INT_OUT,))
-    limit_azimuth = np.rad2deg(phi[i[..., 1]])
+    arr = np.asarray  # 0-d arrays (not numpy scalars) for a single design, as every field
     return Indices(
-        wsi_deg=np.rad2deg(f[..., 0]),
-        gsi_kn_per_um=f[..., 1].copy(),
-        gli=f[..., 2].copy(),
-        limit=i[..., 0].astype(int),
-        limit_azimuth_deg=limit_azimuth,
-        limit_leg=i[..., 2].astype(int),
-        peak_leg_force_n=f[..., 3].copy(),
-        min_lsi_kn_per_um=f[..., 4].copy(),
-        min_inverse_condition=f[..., 5].copy(),
+        wsi_deg=arr(np.rad2deg(f[..., 0])),
+        gsi_kn_per_um=arr(f[..., 1].copy()),
+        gli=arr(f[..., 2].copy()),
+        limit=arr(i[..., 0].astype(int)),
+        limit_azimuth_deg=arr(np.rad2deg(phi[i[..., 1]])),
+        limit_leg=arr(i[..., 2].astype(int)),
+        peak_leg_force_n=arr(f[..., 3].copy()),
+        min_lsi_kn_per_um=arr(f[..., 4].copy()),
+        min_inverse_condition=arr(f[..., 5].copy()),
         home_height_mm=np.array(mech.home_height, dtype=float),
     )
 
