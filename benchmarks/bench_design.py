@@ -62,6 +62,7 @@ def main() -> None:
     args = ap.parse_args()
     root = Path(tempfile.mkdtemp(prefix="bench_design_")) if args.out is None else args.out.parent
     out = root / "run" if args.out is None else args.out
+    root.mkdir(parents=True, exist_ok=True)
     study = root / "six_genes.toml"
     study.write_text(STUDY, encoding="utf-8")
     load0 = os.getloadavg()
