@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 
 from hexaload.io import atomic_write_text, progress, read_numeric_csv, table_to_markdown, write_csv
+from hexaload.io.jsonio import dumps
 from hexaload.model.design_space import DesignSpace
 from hexaload.model.indices import IndexSettings
 from hexaload.model.vocabulary import GENE_NAMES
@@ -68,9 +69,28 @@ from hexaload.runs.nsga2 import run_nsga2
 from hexaload.runs.steps import StepLog, read_step, write_step
 from hexaload.studies.study_file import Study
 from hexaload.surrogate.fitting import cross_validate, fit_surrogates
+from hexaload.surrogate.surrogates import SurrogateSet
 from hexaload.validation import check_int
 
-__all__ = ["DESIGN_STAGES", "NO_FEASIBLE_DESIGN", "DesignResult", "run_design_study", "select_verified"]
+__all__ = [
+    "DESIGN_STAGES",
+    "NO_FEASIBLE_DESIGN",
+    "DesignResult",
+    "SurrogateFit",
+    "Verification",
+    "constraints_met",
+    "fit_study_surrogates",
+    "plan_selected",
+    "read_study_table",
+    "run_design_study",
+    "sample_study",
+    "select_verified",
+    "selection_document",
+    "study_eta",
+    "study_problem",
+    "study_table",
+    "verify_designs",
+]
 
 STATUS = "stages.json"
 #: The stages, in order.
@@ -108,11 +128,11 @@ class DesignResult:
 
 
 # ---------------------------------------------------------------------------------------------
-# Tables
+# Reusable steps (the stages below, and the individual commands with a study file, use them)
 
 
-def _table(space: DesignSpace, X: np.ndarray, values: dict[str, np.ndarray], *, extra: dict[str, Any] | None = None):
-    """Columns: the free variables, the fixed genes (constant), every index, the WSI limit."""
+def study_table(space: DesignSpace, X: np.ndarray, values: dict[str, np.ndarray], *, extra: dict[str, Any] | None = None):
+    """Table columns: ``extra``, the free variables, the fixed genes (constant), every index, the WSI limit."""
     cols: dict[str, Any] = dict(extra or {})
     for j, name in enumerate(space.free):
         cols[name] = X[:, j]
@@ -126,7 +146,8 @@ def _table(space: DesignSpace, X: np.ndarray, values: dict[str, np.ndarray], *, 
     return cols
 
 
-def _read_table(path: Path, space: DesignSpace) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def read_study_table(path: str | Path, space: DesignSpace) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The free variables (shape (n, n_free)) and every index of a table of :func:`study_table`."""
     names = _index_names()
     cols = read_numeric_csv(path, [*space.free, *names], allow_nan=True)
     n = len(cols[names[0]])
@@ -134,131 +155,100 @@ def _read_table(path: Path, space: DesignSpace) -> tuple[np.ndarray, dict[str, n
     return X, {k: cols[k] for k in names}
 
 
-# ---------------------------------------------------------------------------------------------
-# Stages
+def sample_study(study: Study, *, n: int | None = None, seed: int | None = None, settings: IndexSettings | None = None,
+                 jobs: int = 1, show_progress: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A Latin hypercube over the study's free variables, every index by the full model.
+
+    ``n`` and ``seed`` default to the study's ``search.samples`` and ``study.seed``.
+    """
+    n = study.search.samples if n is None else check_int(n, "n", 1)
+    seed = study.info.seed if seed is None else check_int(seed, "seed", 0)
+    X = study.space.lhs(n, seed)
+    with progress("sampling the design space (full model)", X.shape[0], enabled=show_progress) as bar:
+        values = evaluate_space(study.space, X, settings, jobs=jobs, on_progress=bar.advance)
+    return X, values
 
 
-@dataclass
-class _Context:
-    study: Study
-    out: Path
-    settings: IndexSettings
-    jobs: int
-    show_progress: bool
-    results: dict[str, Any] = field(default_factory=dict)
+@dataclass(frozen=True)
+class SurrogateFit:
+    """The surrogates of a study fitted on data: models, cross-validation, sensitivities.
+
+    Attributes
+    ----------
+    models : SurrogateSet
+        One MARS per objective and constrained index, inputs the free variables.
+    cv : dict
+        Per index: ``r2``, ``mse``, ``nrmse``, ``gcv`` of the k-fold cross-validation.
+    importance : dict
+        Per index: the MARS gcv importance over the free variables (the η sensitivities).
+    rows_undefined : int
+        Data rows left out because an index was undefined.
+    """
+
+    models: SurrogateSet
+    cv: dict[str, dict[str, float]]
+    importance: dict[str, np.ndarray]
+    rows_undefined: int
+
+    def write(self, folder: str | Path) -> Path:
+        """The surrogate folder (``SurrogateSet.save``) with ``cv.csv`` and ``importance.csv``."""
+        folder = Path(folder)
+        self.models.save(folder)
+        outputs = list(self.cv)
+        write_csv(folder / "cv.csv", {"index": outputs, **{k: [self.cv[o][k] for o in outputs] for k in ("r2", "mse", "nrmse", "gcv")}})
+        inputs = list(self.models.inputs)
+        write_csv(folder / "importance.csv", {"index": outputs, **{v: [float(self.importance[o][j]) for o in outputs]
+                                                                    for j, v in enumerate(inputs)}})
+        return folder
 
 
-def _stage_samples(ctx: _Context) -> dict[str, Any]:
-    st, space = ctx.study, ctx.study.space
-    X = space.lhs(st.search.samples, st.info.seed)
-    with progress("design: sampling (full model)", X.shape[0], enabled=ctx.show_progress) as bar:
-        values = evaluate_space(space, X, ctx.settings, jobs=ctx.jobs, on_progress=bar.advance)
-    d = ctx.out / "01_samples"
-    write_csv(d / "samples.csv", _table(space, X, values, extra={"sample": np.arange(X.shape[0])}))
-    undefined = int((~np.isfinite(np.column_stack([values[n] for n in st.surrogate_outputs()]))).any(axis=1).sum())
-    return {"n": int(X.shape[0]), "seed": st.info.seed, "undefined_rows": undefined}
-
-
-def _fit_round(study: Study, X: np.ndarray, values: dict[str, np.ndarray], folder: Path, jobs: int, rnd: int):
+def fit_study_surrogates(study: Study, X: np.ndarray, values: dict[str, np.ndarray], *, jobs: int = 1,
+                         info: dict[str, Any] | None = None) -> SurrogateFit:
+    """One MARS per objective and constrained index on the rows whose indices are all defined."""
     outputs = study.surrogate_outputs()
     Y = np.column_stack([values[o] for o in outputs])
     ok = np.all(np.isfinite(Y), axis=1)
-    if ok.sum() < max(study.search.folds, 20):
+    need = max(study.search.folds, 20)
+    if ok.sum() < need:
         raise ValueError(
             f"only {int(ok.sum())} of {len(ok)} designs have defined indices; the surrogates need at least "
-            f"{max(study.search.folds, 20)} (widen the design space or change the rig)"
+            f"{need} (widen the design space or change the rig)"
         )
     models = fit_surrogates(X[ok], Y[ok], degree=study.search.degree, jobs=jobs, inputs=study.space.free,
-                            outputs=outputs, info={"design_round": rnd, "rows": int(ok.sum())})
+                            outputs=outputs, info={"rows": int(ok.sum()), **(info or {})})
     cv = cross_validate(X[ok], Y[ok], degree=study.search.degree, folds=study.search.folds, seed=0, jobs=jobs,
                         inputs=study.space.free, outputs=outputs)
-    models.save(folder / "surrogates")
-    rows = {"index": list(outputs)}
-    for key in ("r2", "mse", "nrmse", "gcv"):
-        rows[key] = [cv.metrics[o][key] for o in outputs]
-    write_csv(folder / "surrogates" / "cv.csv", rows)
     importance = {o: np.asarray(models.models[o].importance("gcv"), dtype=float) for o in outputs}
-    return models, {o: cv.metrics[o] for o in outputs}, importance, int((~ok).sum())
+    return SurrogateFit(models, {o: cv.metrics[o] for o in outputs}, importance, int((~ok).sum()))
 
 
-def _stage_rounds(ctx: _Context) -> dict[str, Any]:
-    st, space = ctx.study, ctx.study.space
-    root = ctx.out / "02_rounds"
-    X, values = _read_table(ctx.out / "01_samples" / "samples.csv", space)
-    surrogate = st.search.model == "surrogate"
-    n_rounds = 1 + (st.search.refine_rounds if surrogate else 0)
-    eta = None
-    eta_doc_path = root / "eta.json"
-    summaries = []
-    with progress("design: optimisation rounds", n_rounds, enabled=ctx.show_progress) as bar:
-        for rnd in range(n_rounds):
-            folder = root / f"round_{rnd}"
-            config = {"round": rnd, "study": st.settings_record(), "rows": int(X.shape[0])}
-            done = read_step(folder / "done.json", config, kind=_ROUND_FORMAT, what="round",
-                             hint="use a new output folder")
-            if done is not None:
-                summaries.append(done["summary"])
-                eta = np.asarray(json.loads(eta_doc_path.read_text(encoding="utf-8"))["eta"], dtype=float)
-                Xf, vf = _read_table(folder / "front_full.csv", space)
-                X = np.vstack([X, Xf])
-                values = {k: np.concatenate([values[k], vf[k]]) for k in values}
-                bar.advance(1)
-                continue
-            summary: dict[str, Any] = {"round": rnd, "rows_fitted": int(X.shape[0])}
-            if surrogate:
-                models, cv, importance, dropped = _fit_round(st, X, values, folder, ctx.jobs, rnd)
-                summary["rows_undefined"] = dropped
-                summary["cv_r2"] = {k: v["r2"] for k, v in cv.items()}
-                problem = DesignSurrogateProblem(space, st.objectives, st.constraints, models)
-                if eta is None:
-                    eta = st.eta(importance)
-                    atomic_write_text(eta_doc_path, json.dumps({
-                        "variables": list(space.free), "eta": eta.tolist(), "from": st.search.eta,
-                        "index": st.eta_index(),
-                        "sensitivity": None if st.eta_index() is None else importance[st.eta_index()].tolist(),
-                    }, indent=2) + "\n")
-            else:
-                problem = DesignFullModelProblem(space, st.objectives, st.constraints, settings=ctx.settings, jobs=ctx.jobs)
-                eta = st.eta(None) if st.eta_index() is None else np.full(space.n_free, 20.0)
-                atomic_write_text(eta_doc_path, json.dumps({
-                    "variables": list(space.free), "eta": eta.tolist(),
-                    "from": st.search.eta if st.eta_index() is None else "unweighted (no surrogate to take sensitivities from)",
-                    "index": None, "sensitivity": None,
-                }, indent=2) + "\n")
-            res = run_nsga2(
-                problem, folder / "run", seed=st.info.seed + rnd, pop_size=st.search.pop, n_gen=st.search.gen,
-                eta_c=eta, eta_m=eta, resume=True, show_progress=False, command="design",
-                extra_config={"kind": "hexaload.design-study", "round": rnd, "study": st.info.name},
-            )
-            Xf = res.front_X
-            vf = res_values = evaluate_space(space, Xf, ctx.settings, jobs=ctx.jobs)
-            write_csv(folder / "front_full.csv", _table(space, Xf, res_values))
-            met = _constraints_met(st, vf)
-            summary.update({
-                "front": int(Xf.shape[0]),
-                "meet_all_constraints_full": int(np.all(list(met.values()), axis=0).sum()) if met else int(Xf.shape[0]),
-                "nsga2_evaluations": int(res.n_eval),
-            })
-            if surrogate:
-                pred = problem.index_values(Xf)
-                for j, name in enumerate(problem.needed):
-                    ok = np.isfinite(vf[name])
-                    err = pred[ok, j] - vf[name][ok]
-                    summary[f"bias_{name}"] = float(err.mean()) if err.size else math.nan
-            write_step(folder / "done.json", config, {"summary": summary}, kind=_ROUND_FORMAT)
-            summaries.append(summary)
-            X = np.vstack([X, Xf])
-            values = {k: np.concatenate([values[k], vf[k]]) for k in values}
-            bar.advance(1)
-    return {"rounds": summaries, "eta": eta.tolist(), "last_round": n_rounds - 1}
+def study_problem(study: Study, surrogates: SurrogateSet | None = None, *, settings: IndexSettings | None = None,
+                  jobs: int = 1):
+    """The study's pymoo problem: on ``surrogates`` if given, else on the full model."""
+    if surrogates is not None:
+        return DesignSurrogateProblem(study.space, study.objectives, study.constraints, surrogates)
+    return DesignFullModelProblem(study.space, study.objectives, study.constraints, settings=settings, jobs=jobs)
 
 
-def _constraints_met(study: Study, values: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def study_eta(study: Study, importance: dict[str, np.ndarray] | None) -> tuple[np.ndarray, dict[str, Any]]:
+    """η per free variable and the record of where it came from (``eta.json``).
+
+    Without sensitivities (a full-model search) a ``"sensitivity"`` setting falls back to η = 20.
+    """
+    index = study.eta_index()
+    space = study.space
+    if index is not None and importance is None:
+        eta = np.full(space.n_free, 20.0)
+        return eta, {"variables": list(space.free), "eta": eta.tolist(),
+                     "from": "unweighted (no surrogate to take sensitivities from)", "index": None, "sensitivity": None}
+    eta = study.eta(importance)
+    return eta, {"variables": list(space.free), "eta": eta.tolist(), "from": study.search.eta, "index": index,
+                 "sensitivity": None if index is None else np.asarray(importance[index], dtype=float).tolist()}
+
+
+def constraints_met(study: Study, values: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Per constraint (named ``<index> >= min`` / ``<= max``), whether each design meets it."""
-    out = {}
-    for c in study.constraints:
-        out[_constraint_label(c)] = c.met(values[c.index])
-    return out
+    return {_constraint_label(c): c.met(values[c.index]) for c in study.constraints}
 
 
 def _constraint_label(c) -> str:
@@ -270,30 +260,47 @@ def _constraint_label(c) -> str:
     return " and ".join(parts)
 
 
-def _stage_verification(ctx: _Context) -> dict[str, Any]:
-    st, space = ctx.study, ctx.study.space
-    last = ctx.results["rounds"]["last_round"]
-    Xf, vf = _read_table(ctx.out / "02_rounds" / f"round_{last}" / "front_full.csv", space)
-    met = _constraints_met(st, vf)
-    defined = np.all(np.isfinite(np.column_stack([vf[n] for n in st.surrogate_outputs()])), axis=1) if len(Xf) else np.zeros(0, bool)
-    all_met = defined & (np.all(np.column_stack(list(met.values())), axis=1) if met else np.ones(len(Xf), bool))
-    nd = np.zeros(len(Xf), dtype=bool)
-    idx = np.flatnonzero(all_met)
+@dataclass(frozen=True)
+class Verification:
+    """Designs checked with the full model against the study's constraints.
+
+    Attributes
+    ----------
+    met : dict constraint label → numpy.ndarray of bool, shape (n,)
+    defined : numpy.ndarray of bool, shape (n,)
+        Every objective and constrained index is defined.
+    feasible : numpy.ndarray of bool, shape (n,)
+        Defined and meeting every constraint.
+    nondominated : numpy.ndarray of bool, shape (n,)
+        Non-dominated among the feasible (full-model objectives).
+    violations : dict constraint label → int
+    most_violated : str or None
+    """
+
+    met: dict[str, np.ndarray]
+    defined: np.ndarray
+    feasible: np.ndarray
+    nondominated: np.ndarray
+    violations: dict[str, int]
+    most_violated: str | None
+
+
+def verify_designs(study: Study, values: dict[str, np.ndarray]) -> Verification:
+    """Which designs (full-model ``values``) meet every constraint, and which of those are non-dominated."""
+    n = len(next(iter(values.values())))
+    met = constraints_met(study, values)
+    defined = np.all(np.isfinite(np.column_stack([values[k] for k in study.surrogate_outputs()])), axis=1) if n else np.zeros(0, bool)
+    feasible = defined & (np.all(np.column_stack(list(met.values())), axis=1) if met else np.ones(n, bool))
+    nd = np.zeros(n, dtype=bool)
+    idx = np.flatnonzero(feasible)
     if idx.size:
-        F = np.column_stack([-vf[o.index][idx] if o.sense == "max" else vf[o.index][idx] for o in st.objectives])
+        F = np.column_stack([-values[o.index][idx] if o.sense == "max" else values[o.index][idx] for o in study.objectives])
         nd[idx[nondominated(F)]] = True
-    cols = _table(space, Xf, vf, extra={"front_index": np.arange(len(Xf))})
-    for label, m in met.items():
-        cols[f"meets: {label}"] = m.tolist()
-    cols["meets_all"] = all_met.tolist()
-    cols["nondominated_among_feasible"] = nd.tolist()
-    write_csv(ctx.out / "03_verification" / "front.csv", cols)
     violated = {label: int((~m).sum()) for label, m in met.items()}
     if not defined.all():
         violated[UNDEFINED_CONSTRAINT] = int((~defined).sum())
     binding = max(violated, key=violated.get) if violated and max(violated.values()) > 0 else None
-    return {"front": int(len(Xf)), "meet_all": int(all_met.sum()), "nondominated_feasible": int(nd.sum()),
-            "violations": violated, "most_violated": binding}
+    return Verification(met, defined, feasible, nd, violated, binding)
 
 
 def select_verified(study: Study, values: dict[str, np.ndarray], feasible: np.ndarray) -> int | None:
@@ -318,54 +325,50 @@ def select_verified(study: Study, values: dict[str, np.ndarray], feasible: np.nd
     return int(cand[np.lexsort((np.arange(cand.size), key))[0]])
 
 
-def _stage_selection(ctx: _Context) -> dict[str, Any]:
-    st, space = ctx.study, ctx.study.space
-    Xf, vf = _read_table(ctx.out / "03_verification" / "front.csv", space)
-    met = _constraints_met(st, vf)
-    defined = np.all(np.isfinite(np.column_stack([vf[n] for n in st.surrogate_outputs()])), axis=1) if len(Xf) else np.zeros(0, bool)
-    feasible = defined & (np.all(np.column_stack(list(met.values())), axis=1) if met else np.ones(len(Xf), bool))
-    k = select_verified(st, vf, feasible)
-    ver = ctx.results["verification"]
-    doc: dict[str, Any] = {"study": st.info.name, "rule": st.selection.rule, "source": st.source}
+def selection_document(study: Study, X: np.ndarray, values: dict[str, np.ndarray], *,
+                       settings: IndexSettings | None = None) -> dict[str, Any]:
+    """The content of ``selected.json`` for candidate designs ``X`` with full-model ``values``."""
+    space = study.space
+    ver = verify_designs(study, values)
+    k = select_verified(study, values, ver.feasible)
+    doc: dict[str, Any] = {"study": study.info.name, "rule": study.selection.rule, "source": study.source}
     if k is None:
         doc.update({
             "status": NO_FEASIBLE_DESIGN,
             "selected": None,
-            "most_violated_constraint": ver["most_violated"],
-            "violations_on_final_front": ver["violations"],
-            "front": ver["front"],
+            "most_violated_constraint": ver.most_violated,
+            "violations_on_final_front": ver.violations,
+            "front": int(len(X)),
         })
-    else:
-        x = Xf[k]
-        rig = space.full_rig(x)
-        indices = {n: _json_number(vf[n][k]) for n in _index_names()}
-        doc.update({
-            "status": "selected",
-            "front_index": int(k),
-            "variables": dict(zip(space.free, x.tolist(), strict=True)),
-            "genes": space.genes_of(x),
-            "rig": rig.model_dump(mode="json"),
-            "indices": indices,
-            "constraints_met": {label: bool(m[k]) for label, m in met.items()},
-            "objectives": {o.index: o.sense for o in st.objectives},
-        })
-        ref = st.reference_design()
-        if ref is not None:
-            label, xr = ref
-            vr = evaluate_space(space, xr[None, :], ctx.settings)
-            rv = {n: float(vr[n][0]) for n in _index_names()}
-            doc["reference"] = {
-                "label": label,
-                "genes": space.genes_of(xr),
-                "indices": {n: _json_number(v) for n, v in rv.items()},
-                "change_pct": {
-                    n: _json_number(100.0 * (indices[n] - rv[n]) / abs(rv[n]))
-                    if rv[n] != 0.0 and math.isfinite(rv[n]) and indices[n] is not None else None
-                    for n in _index_names()
-                },
-            }
-    atomic_write_text(ctx.out / "selected.json", json.dumps(doc, indent=2) + "\n")
-    return {"selected": k is not None, "front_index": None if k is None else int(k)}
+        return doc
+    x = X[k]
+    indices = {n: _json_number(values[n][k]) for n in _index_names()}
+    doc.update({
+        "status": "selected",
+        "front_index": int(k),
+        "variables": dict(zip(space.free, x.tolist(), strict=True)),
+        "genes": space.genes_of(x),
+        "rig": space.full_rig(x).model_dump(mode="json"),
+        "indices": indices,
+        "constraints_met": {label: bool(m[k]) for label, m in ver.met.items()},
+        "objectives": {o.index: o.sense for o in study.objectives},
+    })
+    ref = study.reference_design()
+    if ref is not None:
+        label, xr = ref
+        vr = evaluate_space(space, xr[None, :], settings)
+        rv = {n: float(vr[n][0]) for n in _index_names()}
+        doc["reference"] = {
+            "label": label,
+            "genes": space.genes_of(xr),
+            "indices": {n: _json_number(v) for n, v in rv.items()},
+            "change_pct": {
+                n: _json_number(100.0 * (indices[n] - rv[n]) / abs(rv[n]))
+                if rv[n] != 0.0 and math.isfinite(rv[n]) and indices[n] is not None else None
+                for n in _index_names()
+            },
+        }
+    return doc
 
 
 def _json_number(x: float) -> float | None:
@@ -373,19 +376,135 @@ def _json_number(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _stage_campaign(ctx: _Context) -> dict[str, Any]:
+# ---------------------------------------------------------------------------------------------
+# Stages
+
+
+@dataclass
+class _Context:
+    study: Study
+    out: Path
+    settings: IndexSettings
+    jobs: int
+    show_progress: bool
+    results: dict[str, Any] = field(default_factory=dict)
+
+
+def _stage_samples(ctx: _Context) -> dict[str, Any]:
+    st = ctx.study
+    X, values = sample_study(st, settings=ctx.settings, jobs=ctx.jobs, show_progress=ctx.show_progress)
+    write_csv(ctx.out / "01_samples" / "samples.csv", study_table(st.space, X, values, extra={"sample": np.arange(X.shape[0])}))
+    undefined = int((~np.isfinite(np.column_stack([values[n] for n in st.surrogate_outputs()]))).any(axis=1).sum())
+    return {"n": int(X.shape[0]), "seed": st.info.seed, "undefined_rows": undefined}
+
+
+def _stage_rounds(ctx: _Context) -> dict[str, Any]:
+    st, space = ctx.study, ctx.study.space
+    root = ctx.out / "02_rounds"
+    X, values = read_study_table(ctx.out / "01_samples" / "samples.csv", space)
+    surrogate = st.search.model == "surrogate"
+    n_rounds = 1 + (st.search.refine_rounds if surrogate else 0)
+    eta = None
+    eta_doc_path = root / "eta.json"
+    summaries = []
+    with progress("design: optimisation rounds", n_rounds, enabled=ctx.show_progress) as bar:
+        for rnd in range(n_rounds):
+            folder = root / f"round_{rnd}"
+            config = {"round": rnd, "study": st.settings_record(), "rows": int(X.shape[0])}
+            done = read_step(folder / "done.json", config, kind=_ROUND_FORMAT, what="round",
+                             hint="use a new output folder")
+            if done is not None:
+                summaries.append(done["summary"])
+                eta = np.asarray(json.loads(eta_doc_path.read_text(encoding="utf-8"))["eta"], dtype=float)
+                Xf, vf = read_study_table(folder / "front_full.csv", space)
+                X = np.vstack([X, Xf])
+                values = {k: np.concatenate([values[k], vf[k]]) for k in values}
+                bar.advance(1)
+                continue
+            summary: dict[str, Any] = {"round": rnd, "rows_fitted": int(X.shape[0])}
+            if surrogate:
+                fit = fit_study_surrogates(st, X, values, jobs=ctx.jobs, info={"design_round": rnd})
+                fit.write(folder / "surrogates")
+                summary["rows_undefined"] = fit.rows_undefined
+                summary["cv_r2"] = {k: v["r2"] for k, v in fit.cv.items()}
+                problem = study_problem(st, fit.models)
+                if eta is None:
+                    eta, doc = study_eta(st, fit.importance)
+                    atomic_write_text(eta_doc_path, dumps(doc, indent=2) + "\n")
+            else:
+                problem = study_problem(st, settings=ctx.settings, jobs=ctx.jobs)
+                eta, doc = study_eta(st, None)
+                atomic_write_text(eta_doc_path, dumps(doc, indent=2) + "\n")
+            res = run_nsga2(
+                problem, folder / "run", seed=st.info.seed + rnd, pop_size=st.search.pop, n_gen=st.search.gen,
+                eta_c=eta, eta_m=eta, resume=True, show_progress=False, command="design",
+                extra_config={"kind": "hexaload.design-study", "round": rnd, "study": st.info.name},
+            )
+            Xf = res.front_X
+            vf = evaluate_space(space, Xf, ctx.settings, jobs=ctx.jobs)
+            write_csv(folder / "front_full.csv", study_table(space, Xf, vf))
+            ver = verify_designs(st, vf)
+            summary.update({
+                "front": int(Xf.shape[0]),
+                "meet_all_constraints_full": int(ver.feasible.sum()),
+                "nsga2_evaluations": int(res.n_eval),
+            })
+            if surrogate:
+                pred = problem.index_values(Xf)
+                for j, name in enumerate(problem.needed):
+                    ok = np.isfinite(vf[name])
+                    err = pred[ok, j] - vf[name][ok]
+                    summary[f"bias_{name}"] = float(err.mean()) if err.size else math.nan
+            write_step(folder / "done.json", config, {"summary": summary}, kind=_ROUND_FORMAT)
+            summaries.append(summary)
+            X = np.vstack([X, Xf])
+            values = {k: np.concatenate([values[k], vf[k]]) for k in values}
+            bar.advance(1)
+    return {"rounds": summaries, "eta": eta.tolist(), "last_round": n_rounds - 1}
+
+
+def _stage_verification(ctx: _Context) -> dict[str, Any]:
+    st, space = ctx.study, ctx.study.space
+    last = ctx.results["rounds"]["last_round"]
+    Xf, vf = read_study_table(ctx.out / "02_rounds" / f"round_{last}" / "front_full.csv", space)
+    ver = verify_designs(st, vf)
+    cols = study_table(space, Xf, vf, extra={"front_index": np.arange(len(Xf))})
+    for label, m in ver.met.items():
+        cols[f"meets: {label}"] = m.tolist()
+    cols["meets_all"] = ver.feasible.tolist()
+    cols["nondominated_among_feasible"] = ver.nondominated.tolist()
+    write_csv(ctx.out / "03_verification" / "front.csv", cols)
+    return {"front": int(len(Xf)), "meet_all": int(ver.feasible.sum()), "nondominated_feasible": int(ver.nondominated.sum()),
+            "violations": ver.violations, "most_violated": ver.most_violated}
+
+
+def _stage_selection(ctx: _Context) -> dict[str, Any]:
+    st = ctx.study
+    Xf, vf = read_study_table(ctx.out / "03_verification" / "front.csv", st.space)
+    doc = selection_document(st, Xf, vf, settings=ctx.settings)
+    atomic_write_text(ctx.out / "selected.json", dumps(doc, indent=2) + "\n")
+    return {"selected": doc["status"] == "selected", "front_index": doc.get("front_index")}
+
+
+def plan_selected(selected: dict[str, Any], out: str | Path, *, command: str, study_name: str = "") -> dict[str, Any]:
+    """The campaign plan (``campaign.plan``) of a ``selected.json`` document's design and rig."""
     from hexaload.campaign.plan import build_plan, write_plan
     from hexaload.model.design import Design, Rig
 
-    doc = json.loads((ctx.out / "selected.json").read_text(encoding="utf-8"))
-    if doc.get("selected", "") is None:
+    if selected.get("status") != "selected":
         return {"planned": False}
-    design = Design(**doc["genes"])
-    rig = Rig.from_mapping(doc["rig"])
+    design = Design(**selected["genes"])
+    rig = Rig.from_mapping(selected["rig"])
     plan = build_plan(design, rig)
-    write_plan(plan, ctx.out / "05_campaign" / "plan.csv", command="design campaign plan",
-               config={"design": doc["genes"], "rig": doc["rig"], "study": ctx.study.info.name})
+    write_plan(plan, Path(out), command=command,
+               config={"design": selected["genes"], "rig": selected["rig"], "study": study_name})
     return {"planned": True, **plan.counts()}
+
+
+def _stage_campaign(ctx: _Context) -> dict[str, Any]:
+    doc = json.loads((ctx.out / "selected.json").read_text(encoding="utf-8"))
+    return plan_selected(doc, ctx.out / "05_campaign" / "plan.csv", command="design campaign plan",
+                         study_name=ctx.study.info.name)
 
 
 _STAGES: dict[str, Callable[[_Context], dict[str, Any]]] = {
