@@ -178,7 +178,7 @@ def main() -> None:
         for f in ("limit", "limit_azimuth_deg", "limit_leg"):
             print(f"  {f:15s} differs for {int((old[f] != new[f]).sum())} designs")
         for i, label in enumerate(("baseline", "paper-optimum")):
-            print(f"  {label}: " + ", ".join(f"{f} {old[f][i]!r} -> {new[f][i]!r}" for f in ("wsi_deg", "gsi_kn_per_um", "gli")))
+            print(f"  {label}: " + ", ".join(f"{f} {float(old[f][i])!r} -> {float(new[f][i])!r}" for f in ("wsi_deg", "gsi_kn_per_um", "gli")))
     print(f"end: {load()}")
 
 
