@@ -226,7 +226,6 @@ def test_missing_inputs_name_the_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.xfail(strict=True, reason="Rig adopts strict TOML types in model/design.py")
 def test_rig_built_from_a_mapping_is_strict_too():
     """``Rig.model_validate`` (not through a TOML file) refuses a string number once Rig mixes in
     :class:`hexaload.io.config.StrictTypes` (``class Rig(StrictTypes, _Frozen)``)."""

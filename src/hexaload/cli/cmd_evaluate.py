@@ -66,8 +66,9 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="hexaload indices (SPEC §5)")
-    for col in ("design", "WSI (deg)", "GSI (kN/um)", "GLI", "WSI limit", "paper WSI/GSI/GLI"):
+    table = Table(title="hexaload indices (SPEC §5, §5a)")
+    for col in ("design", "WSI (deg)", "GSI (kN/um)", "GLI", "peak |F| (N)", "min LSI", "min σ ratio", "home H (mm)",
+                "WSI limit", "paper WSI/GSI/GLI"):
         table.add_column(col)
     for rec in records:
         lim = rec["wsi_limit"]
@@ -79,19 +80,24 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
             f"{rec['wsi_deg']:.2f}",
             f"{rec['gsi_kn_per_um']:.4f}",
             f"{rec['gli']:.4f}",
+            f"{rec['peak_leg_force_n']:.0f}",
+            f"{rec['min_lsi_kn_per_um']:.4f}",
+            f"{rec['min_inverse_condition']:.3f}",
+            f"{rec['home_height_mm']:.1f}",
             f"{lim['constraint']}{where}{leg}",
             f"{paper['wsi_deg']:g} / {paper['gsi_kn_per_um']:g} / {paper['gli']:g}" if paper else "",
         )
-    Console(width=max(Console().width, 120)).print(table)
+    Console(width=max(Console().width, 160)).print(table)
 
 
 def _evaluate_file(src: Path, out: Path, rig, jobs: int, quiet: bool) -> None:
     from hexaload.io import progress, write_csv
     from hexaload.model.design import read_designs_csv
     from hexaload.model.evaluate import evaluate_designs, indices_table
+    from hexaload.model.registry import INDICES
 
     X = read_designs_csv(src)
     with progress("evaluating designs", X.shape[0], enabled=not quiet) as bar:
-        res = evaluate_designs(X, rig, jobs=jobs, on_progress=bar.advance)
+        res = evaluate_designs(X, rig, jobs=jobs, on_progress=bar.advance, indices=tuple(INDICES))
     write_csv(out, indices_table(X, res))
     typer.echo(f"wrote {X.shape[0]} designs to {out}", err=True)

@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
 from hexaload import paper
-from hexaload.io.config import build_model, format_validation_error, read_toml_table
+from hexaload.io.config import StrictTypes, build_model, format_validation_error, read_toml_table
 from hexaload.model.vocabulary import GENE_NAMES, GENE_UNITS, RIG_PARAMETER_NAMES, RIG_PARAMETER_UNITS
 from hexaload.validation import Interval, plain
 
@@ -93,7 +93,7 @@ assert tuple(_RIG_RANGES) == RIG_PARAMETER_NAMES
 assert all(_RIG_RANGES[k][2] == RIG_PARAMETER_UNITS[k] for k in RIG_PARAMETER_NAMES)
 
 
-class Rig(_Frozen):
+class Rig(StrictTypes, _Frozen):
     """Rig parameters, fixed during an optimisation (SPEC §1 and §8).
 
     Attributes

@@ -92,26 +92,26 @@ def indices_table(designs, results: dict[str, np.ndarray]) -> dict[str, np.ndarr
 
 
 def index_records(labels, designs, rig: Rig | None = None, settings: IndexSettings | None = None) -> list[dict]:
-    """One JSON-ready record per design: indices, the WSI limit, the design, and the paper's
-    Table 4 values for the built-in designs.
+    """One JSON-ready record per design: every registered index (NaN where undefined), the WSI
+    limit, the design, and the paper's Table 4 values for the built-in designs.
 
     Parameters
     ----------
     labels : sequence of str
     designs : sequence of Design
     """
+    from hexaload.model.registry import index_values
     from hexaload.paper import TABLE4 as PAPER_TABLE4
 
     rig = Rig() if rig is None else rig
     X = np.stack([d.to_array() for d in designs])
     res = compute_indices(X, rig, settings)
+    values = index_values(res)
     records = []
     for i, (label, d) in enumerate(zip(labels, designs, strict=True)):
         rec = {
             "label": label,
-            "wsi_deg": float(res.wsi_deg[i]),
-            "gsi_kn_per_um": float(res.gsi_kn_per_um[i]),
-            "gli": float(res.gli[i]),
+            **{name: float(v[i]) for name, v in values.items()},
             "wsi_limit": {
                 "constraint": LIMIT_NAMES[int(res.limit[i])],
                 "azimuth_deg": float(res.limit_azimuth_deg[i]),
