@@ -217,3 +217,51 @@ def test_design_infeasible_study_says_so_and_exits_3(tmp_path):
     assert sel["status"] == "no design meets every constraint" and sel["selected"] is None
     assert sel["most_violated_constraint"] == "wsi_deg >= 80"
     assert not (tmp_path / "run" / "05_campaign" / "plan.csv").exists()
+
+
+@pytest.mark.slow
+def test_every_stage_takes_the_study(tmp_path):
+    (tmp_path / "s.toml").write_text(SMALL.format(wsi_min=10.0), encoding="utf-8")
+    r = run_cli("sample", "--study", "s.toml", "--n", "60", "--seed", "3", "--out", "train.csv", "-q", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    import csv
+
+    with open(tmp_path / "train.csv", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 60 and {"base_radius", "stroke", "peak_leg_force_n", "min_lsi_kn_per_um"} <= set(rows[0])
+    assert {float(row["stroke"]) for row in rows} == {400.0} and {float(row["radius_ratio"]) for row in rows} == {0.9}
+    # the same designs and values as the pipeline's sample stage (same seed, same size)
+    st = load_study(tmp_path / "s.toml")
+    X = st.space.lhs(60, 3)
+    np.testing.assert_array_equal([float(row["base_radius"]) for row in rows], X[:, st.space.free.index("base_radius")])
+    r = run_cli("fit", "--study", "s.toml", "--train", "train.csv", "--out", "models", "-q", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "gsi_kn_per_um" in r.stdout and (tmp_path / "models" / "cv.csv").is_file()
+    r = run_cli("sensitivity", "--study", "s.toml", "--models", "models", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    eta = json.loads((tmp_path / "models" / "eta.json").read_text())
+    assert eta["variables"] == list(st.space.free) and eta["index"] == "gsi_kn_per_um"
+    assert sum(eta["eta"]) == pytest.approx(20.0)
+    r = run_cli("optimize", "--study", "s.toml", "--models", "models", "--seed", "1", "--pop", "12", "--gen", "3",
+                "--out", "run", "-q", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    cfg = json.loads((tmp_path / "run" / "run.json").read_text())["config"]
+    assert cfg["eta_c"] == eta["eta"] and cfg["labels"]["variables"] == list(st.space.free)
+    assert cfg["labels"]["constraints"] == ["wsi_deg_below_min", "indices_undefined"]
+    r = run_cli("select", "--study", "s.toml", "--run", "run", "--out", "sel", cwd=tmp_path)
+    assert r.returncode in (0, 3), r.stderr
+    sel = json.loads((tmp_path / "sel" / "selected.json").read_text())
+    if r.returncode == 0:
+        assert sel["status"] == "selected" and sel["constraints_met"] == {"wsi_deg >= 10": True}
+        r = run_cli("campaign", "plan", "--selected", "sel/selected.json", "--out", "plan.csv", cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        info = json.loads((tmp_path / "plan.csv.run.json").read_text())["config"]
+        assert info["rig"]["base_radius"] == sel["rig"]["base_radius"]
+    else:
+        assert sel["status"] == "no design meets every constraint"
+    r = run_cli("refine", "--study", "s.toml", "--train", "train.csv", "--rounds", "1", "--out", "ref", "-q", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "ref" / "round_0" / "front_full.csv").is_file()
+    r = run_cli("optimize", "--study", "s.toml", "--models", "models", "--eta", "models/cv.csv", "--seed", "1",
+                "--out", "run2", "-q", cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr

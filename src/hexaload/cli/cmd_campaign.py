@@ -18,8 +18,9 @@ def register(app: typer.Typer) -> None:
 
     @camp.command("plan")
     def plan_cmd(
-        design: str = typer.Option(..., "--design", help="Built-in name (baseline, paper-optimum) or five numbers."),
+        design: str | None = typer.Option(None, "--design", help="Built-in name (baseline, paper-optimum) or five numbers."),
         out: Path = typer.Option(..., "--out", help="Plan CSV to write (metadata goes to <out>.run.json)."),
+        selected: Path | None = typer.Option(None, "--selected", help="selected.json of `hexaload design` or `select --study`: its design and rig."),
         rig: Path | None = RIG_OPTION,
         config: Path | None = CONFIG_OPTION,
         planes: str | None = typer.Option(None, "--planes", help="Loading planes phi, deg, comma-separated (default 0,90)."),
@@ -37,11 +38,26 @@ def register(app: typer.Typer) -> None:
         from hexaload.model import parse_design
         from hexaload.runs.metadata import sidecar_path
 
-        guard_output(out, kind="campaign plan", folder=False, replace=overwrite, inputs={"rig": rig, "config": config},
-                     outputs=[sidecar_path(out)])
+        guard_output(out, kind="campaign plan", folder=False, replace=overwrite,
+                     inputs={"rig": rig, "config": config, "selected": selected}, outputs=[sidecar_path(out)])
 
-        rig_obj = load_rig(rig)
-        d = parse_design(design)
+        if (design is None) == (selected is None):
+            raise ValueError("give either --design (with --rig) or --selected FILE")
+        if selected is not None:
+            if rig is not None:
+                raise ValueError("--selected brings its own rig; --rig is not used with it")
+            from hexaload.io.jsonio import read_json
+            from hexaload.model import Design, Rig
+
+            doc = read_json(selected, missing=f"{selected} not found")
+            if not isinstance(doc, dict) or doc.get("status") != "selected":
+                raise ValueError(f"{selected}: no selected design in it (status {doc.get('status') if isinstance(doc, dict) else None!r})")
+            d = Design(**doc["genes"])
+            rig_obj = Rig.from_mapping(doc["rig"], source=f"{selected} rig")
+            design = ",".join(f"{v!r}" for v in d.to_array())
+        else:
+            rig_obj = load_rig(rig)
+            d = parse_design(design)
         matrix = load_matrix(
             config,
             planes_deg=parse_float_list(planes, "--planes") if planes is not None else None,

@@ -7,13 +7,15 @@ from pathlib import Path
 import typer
 
 from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, guard_output
+from hexaload.cli.study_steps import STUDY_OPTION
 
 
 def register(app: typer.Typer) -> None:
     @app.command("fit")
     def fit(
+        study: str | None = STUDY_OPTION,
         train: Path = typer.Option(..., "--train", help="Training samples (hexaload sample output)."),
-        holdout: Path = typer.Option(..., "--holdout", help="Independent hold-out samples (another seed)."),
+        holdout: Path | None = typer.Option(None, "--holdout", help="Independent hold-out samples (another seed); needed without --study."),
         out: Path = typer.Option(..., "--out", "-o", help="Output folder: the surrogate folder and the reports."),
         degree: int = typer.Option(2, "--degree", help="MARS interaction degree (1-5; paper/SPEC: 2)."),
         folds: int = typer.Option(10, "--folds", help="Cross-validation folds (paper: 10)."),
@@ -30,6 +32,16 @@ def register(app: typer.Typer) -> None:
         """Fit one MARS per objective; write Table 1 (k-fold CV), hold-out metrics, Figure 5, models."""
         from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
         from hexaload.studies.fit import run_fit
+
+        if study is not None:
+            from hexaload.cli.study_steps import fit_with_study
+            from hexaload.studies.study_file import BUILTIN_STUDIES
+
+            guard_output(out, kind="fit", inputs={"train": train, **({} if study in BUILTIN_STUDIES else {"study": Path(study)})})
+            fit_with_study(study, train=train, out=out, jobs=jobs)
+            return
+        if holdout is None:
+            raise ValueError("--holdout FILE is needed (an independent sample of the paper's box, another --seed)")
 
         guard_output(out, kind="fit", inputs={"train": train, "holdout": holdout})
         rep = run_fit(train, holdout, out, degree=degree, folds=folds, cv_seed=cv_seed, jobs=jobs, drop_nan=drop_nan,

@@ -8,11 +8,13 @@ from pathlib import Path
 import typer
 
 from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
+from hexaload.cli.study_steps import STUDY_OPTION
 
 
 def register(app: typer.Typer) -> None:
     @app.command("optimize")
     def optimize(
+        study: str | None = STUDY_OPTION,
         scheme: str = typer.Option("gsi", "--scheme", help="Weighting scheme: unweighted, gsi, wsi or gli."),
         model: str = typer.Option("surrogate", "--model", help="Objectives from the 'surrogate' or the 'full' model."),
         seed: int = typer.Option(..., "--seed", min=0, help="Seed of the algorithm's generator."),
@@ -40,6 +42,14 @@ def register(app: typer.Typer) -> None:
         from hexaload.runs.mechanism import run_scheme
         from hexaload.validation import check_option
 
+        if study is not None:
+            from hexaload.cli.study_steps import optimize_with_study
+            from hexaload.studies.study_file import BUILTIN_STUDIES
+
+            guard_output(out, kind="optimize", inputs={"models": models, "eta_file": eta, **({} if study in BUILTIN_STUDIES else {"study": Path(study)})})
+            optimize_with_study(study, models=models if model == "surrogate" else None, eta=eta, seed=seed, out=out,
+                                pop=pop, gen=gen, jobs=jobs, resume=resume, quiet=quiet)
+            return
         check_option(model, "model", MODEL_SOURCES)
         guard_output(out, kind="optimize", inputs={"models": models, "eta_file": eta, "rig": rig})
         the_rig = load_rig(rig)

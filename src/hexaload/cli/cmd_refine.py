@@ -7,16 +7,18 @@ from pathlib import Path
 import typer
 
 from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
+from hexaload.cli.study_steps import STUDY_OPTION
 
 
 def register(app: typer.Typer) -> None:
     @app.command("refine")
     def refine_cmd(
+        study: str | None = STUDY_OPTION,
         train: Path = typer.Option(..., "--train", help="Training sample (from `hexaload sample`)."),
         out: Path = typer.Option(..., "--out", "-o", help="Folder of the rounds (resumable)."),
         scheme: str = typer.Option("gsi", "--scheme", help="Weighting scheme: unweighted, gsi, wsi or gli."),
         eta: Path | None = typer.Option(None, "--eta", help="eta.json of the weighted schemes."),
-        rounds: int = typer.Option(3, "--rounds", min=1, help="Refinement rounds."),
+        rounds: int | None = typer.Option(None, "--rounds", min=1, help="Refinement rounds (default 3; with --study 1 + its refine_rounds)."),
         seed: int = typer.Option(1, "--seed", min=0, help="Seed of the first round's NSGA-II."),
         pop: int = typer.Option(200, "--pop", min=4, help="Population size."),
         gen: int = typer.Option(100, "--gen", min=1, help="Generations per round."),
@@ -33,6 +35,15 @@ def register(app: typer.Typer) -> None:
         from hexaload.optimisation.schemes import load_scheme
         from hexaload.studies.refinement import refine_surrogates
         from hexaload.surrogate.fitting import read_samples
+
+        if study is not None:
+            from hexaload.cli.study_steps import refine_with_study
+            from hexaload.studies.study_file import BUILTIN_STUDIES
+
+            guard_output(out, kind="refine", inputs={"train": train, **({} if study in BUILTIN_STUDIES else {"study": Path(study)})})
+            refine_with_study(study, train=train, out=out, rounds=rounds, seed=seed, jobs=jobs, quiet=quiet)
+            return
+        rounds = 3 if rounds is None else rounds
 
         guard_output(out, kind="refine", inputs={"train": train, "eta_file": eta, "rig": rig})
         samples = read_samples(train, role="training")

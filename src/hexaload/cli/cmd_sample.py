@@ -7,12 +7,14 @@ from pathlib import Path
 import typer
 
 from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig
+from hexaload.cli.study_steps import STUDY_OPTION
 
 
 def register(app: typer.Typer) -> None:
     @app.command("sample")
     def sample(
-        n: int = typer.Option(1000, "--n", help="Number of designs (paper: 1000 training, 1000 hold-out)."),
+        study: str | None = STUDY_OPTION,
+        n: int | None = typer.Option(None, "--n", help="Number of designs (default 1000, the paper's; with --study the study's samples)."),
         seed: int = typer.Option(..., "--seed", help="Seed of the Latin hypercube (>= 0; use another seed for a hold-out set)."),
         out: Path = typer.Option(..., "--out", "-o", help="Output CSV; OUT.partial/ holds the work of an unfinished run."),
         rig: Path | None = RIG_OPTION,
@@ -29,6 +31,16 @@ def register(app: typer.Typer) -> None:
         """
         from hexaload.io import progress
         from hexaload.runs.sampling import SamplingRun, run_info_path
+
+        if study is not None:
+            from hexaload.cli.study_steps import sample_with_study
+            from hexaload.studies.study_file import BUILTIN_STUDIES
+
+            guard_output(out, kind="sample", folder=False, replace=overwrite, inputs={} if study in BUILTIN_STUDIES else {"study": Path(study)},
+                         outputs=[run_info_path(out)])
+            sample_with_study(study, n=n, seed=seed, out=out, jobs=jobs, quiet=quiet)
+            return
+        n = 1000 if n is None else n
 
         guard_output(out, kind="sample", folder=False, replace=None, inputs={"rig": rig}, outputs=[run_info_path(out)])
         the_rig = load_rig(rig)

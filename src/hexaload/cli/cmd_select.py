@@ -12,6 +12,7 @@ from hexaload.cli.common import JOBS_OPTION, guard_output, load_rig
 def register(app: typer.Typer) -> None:
     @app.command("select")
     def select_cmd(
+        study: str | None = typer.Option(None, "--study", help="A design study file (or 'paper'): verify the run's front with the full model and apply the study's rule."),
         run: Path = typer.Option(..., "--run", help="A finished `hexaload optimize` run folder (the GSI-based one in the paper)."),
         out: Path = typer.Option(..., "--out", help="Output folder (files staged, written together)."),
         rule: str = typer.Option(
@@ -25,6 +26,16 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Selected design, Table 4 against the baseline, Figure 9 and the front's full-model check."""
         from hexaload.studies.selection import select_design, write_selection
+
+        if study is not None:
+            from hexaload.cli.study_steps import select_with_study
+            from hexaload.studies.study_file import BUILTIN_STUDIES
+
+            guard_output(out, kind="select", inputs={"run": run, **({} if study in BUILTIN_STUDIES else {"study": Path(study)})})
+            code = select_with_study(study, run=run, out=out, jobs=jobs)
+            if code:
+                raise typer.Exit(code)
+            return
 
         guard_output(out, kind="select", inputs={"run": run, "rig": rig})
         the_rig = load_rig(rig) if rig is not None else None

@@ -10,6 +10,7 @@ import typer
 def register(app: typer.Typer) -> None:
     @app.command("sensitivity")
     def sensitivity(
+        study: str | None = typer.Option(None, "--study", help="A design study file (or 'paper'): eta per free variable of its surrogates."),
         models: Path = typer.Option(..., "--models", help="Surrogate folder written by `hexaload fit`."),
         out: Path | None = typer.Option(None, "--out", "-o", help="Output folder (default: MODELS itself, where optimize looks for eta.json)."),
         normalisation: str = typer.Option(
@@ -22,6 +23,15 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Gene importance per objective from the MARS surrogates, the eta vectors, and Sobol' indices."""
         from hexaload.cli.common import guard_output
+
+        if study is not None:
+            from hexaload.cli.study_steps import sensitivity_with_study
+
+            target = models if out is None else out
+            guard_output(target, kind="sensitivity", inputs={"models": models} if out is not None else {},
+                         may_write_into=("fit",))
+            sensitivity_with_study(study, models=models, out=out)
+            return
         from hexaload.model.vocabulary import GENE_SYMBOLS as GENE_LABELS
         from hexaload.model.vocabulary import OBJECTIVE_LABELS, OBJECTIVES
         from hexaload.studies.sensitivity import run_sensitivity

@@ -80,6 +80,7 @@ __all__ = [
     "Verification",
     "constraints_met",
     "fit_study_surrogates",
+    "optimisation_rounds",
     "plan_selected",
     "read_study_table",
     "run_design_study",
@@ -398,19 +399,51 @@ def _stage_samples(ctx: _Context) -> dict[str, Any]:
     return {"n": int(X.shape[0]), "seed": st.info.seed, "undefined_rows": undefined}
 
 
-def _stage_rounds(ctx: _Context) -> dict[str, Any]:
-    st, space = ctx.study, ctx.study.space
-    root = ctx.out / "02_rounds"
-    X, values = read_study_table(ctx.out / "01_samples" / "samples.csv", space)
+def optimisation_rounds(
+    study: Study,
+    X: np.ndarray,
+    values: dict[str, np.ndarray],
+    root: str | Path,
+    *,
+    rounds: int | None = None,
+    seed: int | None = None,
+    settings: IndexSettings | None = None,
+    jobs: int = 1,
+    show_progress: bool = False,
+    command: str = "design",
+) -> dict[str, Any]:
+    """The optimisation rounds of a study (stage 2 of the module docstring) into folder ``root``.
+
+    Parameters
+    ----------
+    study : Study
+    X, values : numpy.ndarray, dict
+        The data so far: free variables (n, n_free) and every index by the full model.
+    root : path
+        ``round_<k>/`` per round and ``eta.json``; finished rounds are reused, an interrupted
+        NSGA-II run resumes.
+    rounds : int, optional
+        Number of rounds (default: 1 + ``search.refine_rounds``; always 1 on the full model).
+    seed : int, optional
+        NSGA-II of round k uses ``seed + k`` (default the study's seed).
+
+    Returns
+    -------
+    dict
+        ``rounds`` (one summary per round), ``eta``, ``last_round``.
+    """
+    st, space = study, study.space
+    root = Path(root)
     surrogate = st.search.model == "surrogate"
-    n_rounds = 1 + (st.search.refine_rounds if surrogate else 0)
+    n_rounds = (1 + st.search.refine_rounds if rounds is None else check_int(rounds, "rounds", 1)) if surrogate else 1
+    seed = st.info.seed if seed is None else check_int(seed, "seed", 0)
     eta = None
     eta_doc_path = root / "eta.json"
     summaries = []
-    with progress("design: optimisation rounds", n_rounds, enabled=ctx.show_progress) as bar:
+    with progress("optimisation rounds", n_rounds, enabled=show_progress) as bar:
         for rnd in range(n_rounds):
             folder = root / f"round_{rnd}"
-            config = {"round": rnd, "study": st.settings_record(), "rows": int(X.shape[0])}
+            config = {"round": rnd, "study": st.settings_record(), "rows": int(X.shape[0]), "seed": seed}
             done = read_step(folder / "done.json", config, kind=_ROUND_FORMAT, what="round",
                              hint="use a new output folder")
             if done is not None:
@@ -423,7 +456,7 @@ def _stage_rounds(ctx: _Context) -> dict[str, Any]:
                 continue
             summary: dict[str, Any] = {"round": rnd, "rows_fitted": int(X.shape[0])}
             if surrogate:
-                fit = fit_study_surrogates(st, X, values, jobs=ctx.jobs, info={"design_round": rnd})
+                fit = fit_study_surrogates(st, X, values, jobs=jobs, info={"design_round": rnd})
                 fit.write(folder / "surrogates")
                 summary["rows_undefined"] = fit.rows_undefined
                 summary["cv_r2"] = {k: v["r2"] for k, v in fit.cv.items()}
@@ -432,16 +465,16 @@ def _stage_rounds(ctx: _Context) -> dict[str, Any]:
                     eta, doc = study_eta(st, fit.importance)
                     atomic_write_text(eta_doc_path, dumps(doc, indent=2) + "\n")
             else:
-                problem = study_problem(st, settings=ctx.settings, jobs=ctx.jobs)
+                problem = study_problem(st, settings=settings, jobs=jobs)
                 eta, doc = study_eta(st, None)
                 atomic_write_text(eta_doc_path, dumps(doc, indent=2) + "\n")
             res = run_nsga2(
-                problem, folder / "run", seed=st.info.seed + rnd, pop_size=st.search.pop, n_gen=st.search.gen,
-                eta_c=eta, eta_m=eta, resume=True, show_progress=False, command="design",
+                problem, folder / "run", seed=seed + rnd, pop_size=st.search.pop, n_gen=st.search.gen,
+                eta_c=eta, eta_m=eta, resume=True, show_progress=False, command=command,
                 extra_config={"kind": "hexaload.design-study", "round": rnd, "study": st.info.name},
             )
             Xf = res.front_X
-            vf = evaluate_space(space, Xf, ctx.settings, jobs=ctx.jobs)
+            vf = evaluate_space(space, Xf, settings, jobs=jobs)
             write_csv(folder / "front_full.csv", study_table(space, Xf, vf))
             ver = verify_designs(st, vf)
             summary.update({
@@ -461,6 +494,12 @@ def _stage_rounds(ctx: _Context) -> dict[str, Any]:
             values = {k: np.concatenate([values[k], vf[k]]) for k in values}
             bar.advance(1)
     return {"rounds": summaries, "eta": eta.tolist(), "last_round": n_rounds - 1}
+
+
+def _stage_rounds(ctx: _Context) -> dict[str, Any]:
+    X, values = read_study_table(ctx.out / "01_samples" / "samples.csv", ctx.study.space)
+    return optimisation_rounds(ctx.study, X, values, ctx.out / "02_rounds", settings=ctx.settings, jobs=ctx.jobs,
+                               show_progress=ctx.show_progress)
 
 
 def _stage_verification(ctx: _Context) -> dict[str, Any]:
