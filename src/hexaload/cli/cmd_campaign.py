@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, load_rig, write_report_html
 
 CONFIG_OPTION = typer.Option(
     None, "--config", help="TOML file with a 'campaign' table (test matrix) and/or a 'bench' table (error model)."
@@ -157,6 +157,7 @@ def register(app: typer.Typer) -> None:
         an = analyse(log, conditions, window=window)
         cfg = {"measured": str(measured), "plan": str(plan) if plan else None, "config": str(config) if config else None, "window": window, "skip_bad": skip_bad}
         run_analysis(an, out, command="campaign analyze", config=cfg)
+        write_report_html(out)
         m, d = an.magnitude, an.direction
         typer.echo(
             f"{log.condition.size} samples ({len(log.bad)} bad rows skipped): magnitude error RMSE {m['rmse']:.4g} N, "

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig, write_report_html
 
 
 def register(app: typer.Typer) -> None:
@@ -65,6 +65,7 @@ def register(app: typer.Typer) -> None:
             show_progress=not quiet,
             description=desc,
         )
+        write_report_html(out)
         typer.echo((out / "table3.md").read_text(encoding="utf-8"))
         typer.echo(
             f"{len(study.ran)} runs made, {len(study.skipped)} found finished; reference front "

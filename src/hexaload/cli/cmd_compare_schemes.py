@@ -6,6 +6,8 @@ from pathlib import Path
 
 import typer
 
+from hexaload.cli.common import write_report_html
+
 
 def register(app: typer.Typer) -> None:
     @app.command("compare-schemes")
@@ -23,6 +25,7 @@ def register(app: typer.Typer) -> None:
         comp = load_and_compare(list(run), n_top=top, ranking=ranking)
         config = {"runs": [str(r) for r in run], "top": top, "ranking": ranking}
         write_comparison(comp, out, command="compare-schemes", config=config)
+        write_report_html(out)
         for f, t, m in zip(comp.fronts, comp.top, comp.means, strict=True):
             typer.echo(
                 f"{f.label:<12} top {len(t):>3} of {len(f.objectives):>3}: WSI {m[0]:.3f} deg, GSI {m[1]:.4f} kN/um, GLI {m[2]:.4f}"

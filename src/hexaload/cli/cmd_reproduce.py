@@ -34,4 +34,4 @@ def register(app: typer.Typer) -> None:
                 typer.echo(f"[{what:>5}] {name}", err=True)
 
         reproduce(out, load_rig(rig), settings, only=only, redo=redo, show_progress=not quiet, on_stage=on_stage)
-        typer.echo(f"study written to {out} (see {out / 'report.md'})")
+        typer.echo(f"study written to {out} (see {out / 'report.md'} and {out / 'report.html'})")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, load_rig, write_report_html
 
 
 def register(app: typer.Typer) -> None:
@@ -30,6 +30,7 @@ def register(app: typer.Typer) -> None:
         sel = select_design(run, rule=rule, values=values, rig=the_rig, jobs=jobs)
         config = {"run": str(run), "rule": rule, "values": values, "rig": sel.rig, "settings": sel.settings}
         write_selection(sel, out, command="select", config=config)
+        write_report_html(out)
         s = sel.summary()
         d = ", ".join(f"{v:.4g}" for v in sel.design)
         b, x, imp = sel.baseline_full, sel.full_objectives, sel.improvement_pct

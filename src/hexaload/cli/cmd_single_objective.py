@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig, write_report_html
 
 
 def register(app: typer.Typer) -> None:
@@ -59,5 +59,6 @@ def register(app: typer.Typer) -> None:
             show_progress=not quiet,
             description=desc,
         )
+        write_report_html(out)
         typer.echo((out / "summary.md").read_text(encoding="utf-8"))
         typer.echo(f"{len(study.ran)} runs made, {len(study.skipped)} found finished; written to {out}", err=True)

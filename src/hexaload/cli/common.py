@@ -20,7 +20,7 @@ from hexaload.io.jsonio import json_default
 from hexaload.model.design import Rig
 from hexaload.validation import ParameterError
 
-__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "load_rig", "parse_float_list"]
+__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "load_rig", "parse_float_list", "write_report_html"]
 
 RIG_OPTION = typer.Option(None, "--rig", help="TOML file with a \\[rig] table overriding the default rig.")
 JOBS_OPTION = typer.Option(1, "--jobs", "-j", min=1, help="Worker processes.")
@@ -106,3 +106,12 @@ def parse_float_list(text: str, name: str, *, min_len: int = 1) -> list[float]:
             raise ValueError(f"{name}: values must be finite, got {p!r}")
         out.append(x)
     return out
+
+
+def write_report_html(out: Path) -> Path:
+    """Write ``OUT/report.html`` (the interactive report of the folder a command just wrote)."""
+    from hexaload.studies.report import write_html_report
+
+    path = write_html_report(out)
+    typer.echo(f"interactive report: {path}", err=True)
+    return path

@@ -4,7 +4,8 @@ The study runs as a sequence of stages, each writing into its own sub-folder of 
 folder and leaving a ``summary.md``. ``stages.json`` records which stages are done (with
 their durations); running again continues after the last finished stage, so an interrupted
 study loses at most the stage it was in (the long stages checkpoint themselves as well).
-``report.md`` collects every stage's summary.
+``report.md`` collects every stage's summary; ``report.html`` (:mod:`hexaload.studies.report`)
+holds the same tables with interactive figures.
 """
 
 from __future__ import annotations
@@ -526,7 +527,15 @@ def reproduce(
             on_stage(name, "done")
     status = log.doc
     _write_report(out, status)
+    _write_html_report(out)
     return status
+
+
+def _write_html_report(out: Path) -> None:
+    """``report.html`` beside ``report.md``: the interactive report, read from the run folder."""
+    from hexaload.studies.report import write_html_report
+
+    write_html_report(out)
 
 
 def _write_report(out: Path, status: dict[str, Any]) -> None:
