@@ -600,7 +600,7 @@ def mechanism_3d(
         fig.add_trace(go.Scatter3d(
             x=[B[i, 0], A[i, 0]], y=[B[i, 1], A[i, 1]], z=[B[i, 2], A[i, 2]], mode="lines",
             line={"color": _force_colour(F[i], fmax), "width": 10 if not bad else 7, "dash": "dash" if bad else "solid"},
-            name=f"leg {i + 1}: {F[i]:+.0f} N" + (" ⚠" if bad else ""),
+            name=f"leg {i + 1}: {F[i]:+.0f} N" + (" ⚠" if bad else ""), showlegend=False,
             hovertemplate=f"leg {i + 1}<br>force {F[i]:+.1f} N (tension +){length}{note}<extra></extra>",
         ))
     bad_legs = [i for i in range(6) if flags[i]]
@@ -613,12 +613,14 @@ def mechanism_3d(
                                line={"color": "#000000", "width": 8}, marker={"size": [4, 6], "color": "#000000"},
                                hovertemplate="%{x:.0f}, %{y:.0f}, %{z:.0f} mm<extra>rod</extra>"))
     span = float(np.ptp(np.vstack([B, A, Q[None, :]]), axis=0).max()) or 1.0
-    tip = Q + 0.25 * span * n
+    # the rod lies along n, so the arrow starts at the rod's end furthest along n (clear of the rod)
+    start = P if float(np.dot(P - Q, n)) > 0 else Q
+    tip = start + 0.3 * span * n
     label = "force direction n" + (f" ({force_N:g} N)" if force_N is not None else "")
-    fig.add_trace(go.Scatter3d(x=[Q[0], tip[0]], y=[Q[1], tip[1]], z=[Q[2], tip[2]], mode="lines", name=label,
-                               line={"color": "#9467bd", "width": 6}, hoverinfo="skip"))
+    fig.add_trace(go.Scatter3d(x=[start[0], tip[0]], y=[start[1], tip[1]], z=[start[2], tip[2]], mode="lines", name=label,
+                               line={"color": "#9467bd", "width": 7}, hoverinfo="skip"))
     fig.add_trace(go.Cone(x=[tip[0]], y=[tip[1]], z=[tip[2]], u=[n[0]], v=[n[1]], w=[n[2]], sizemode="absolute",
-                          sizeref=0.06 * span, anchor="tip", colorscale=_flat_colourscale("#9467bd"), showscale=False,
+                          sizeref=0.08 * span, anchor="tip", colorscale=_flat_colourscale("#9467bd"), showscale=False,
                           name="force", hoverinfo="skip", showlegend=False))
     # a colour bar for the leg forces (an invisible marker trace carries it)
     fig.add_trace(go.Scatter3d(x=[P[0]], y=[P[1]], z=[P[2]], mode="markers", showlegend=False, hoverinfo="skip",
@@ -627,6 +629,7 @@ def mechanism_3d(
                                        "colorbar": {"title": {"text": "leg force (N)"}, "thickness": 12, "x": 1.0}}))
     fig.update_layout(title=title or None, meta=dict(meta or {}),
                       scene={"xaxis_title": "X (mm)", "yaxis_title": "Y (mm)", "zaxis_title": "Z (mm)", "aspectmode": "data"},
-                      margin={"l": 0, "r": 0, "t": 40 if title else 10, "b": 0}, legend={"x": 0, "y": 1, "font": {"size": 10}},
+                      margin={"l": 0, "r": 0, "t": 40 if title else 10, "b": 0},
+                      legend={"orientation": "h", "x": 0, "y": 0, "font": {"size": 11}, "bgcolor": "rgba(255,255,255,0.7)"},
                       uirevision="mechanism")
     return fig

@@ -1,0 +1,31 @@
+"""The explorer: a local web application over the full model (``hexaload explore``).
+
+Its own layer between the command line and the studies: it reads run folders through
+:mod:`hexaload.studies.report` and draws with :mod:`hexaload.plotting.interactive`. Dash is an
+optional extra (``pip install "hexaload[explore]"``) imported only when the app is built.
+
+=====================================  =========================================================
+:mod:`~hexaload.explorer.state`        :func:`parse_inputs`, :func:`evaluate_view` — the page's
+                                       fields to the model's answer and figures (no Dash)
+:mod:`~hexaload.explorer.app`          :func:`build_app` — the Dash application
+:mod:`~hexaload.explorer.server`       :func:`serve`, :func:`free_port` — 127.0.0.1 only
+=====================================  =========================================================
+"""
+
+from hexaload.explorer.app import DASH_EXTRA_MESSAGE, build_app, require_dash
+from hexaload.explorer.server import HOST, free_port, serve
+from hexaload.explorer.state import ExplorerInputs, ExplorerView, default_values, evaluate_view, parse_inputs
+
+__all__ = [
+    "DASH_EXTRA_MESSAGE",
+    "HOST",
+    "ExplorerInputs",
+    "ExplorerView",
+    "build_app",
+    "default_values",
+    "evaluate_view",
+    "free_port",
+    "parse_inputs",
+    "require_dash",
+    "serve",
+]
