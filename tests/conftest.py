@@ -78,3 +78,46 @@ def quick_study(tmp_path_factory):
     proc = run_cli("reproduce", "--out", out, "--quick", "--seed", 1, "-q", cwd=out.parent)
     assert proc.returncode == 0, proc.stderr
     return out
+
+
+# ---- browser tests (tests/test_report_html.py, tests/test_explorer.py) ------------------------
+
+#: Debian's chromium (``apt-get install -y chromium``; Playwright's browser download is not used).
+CHROMIUM = "/usr/bin/chromium"
+#: Headless, no sandbox (root in CI), and none of Chromium's background connections: the tests
+#: abort every request that leaves the page's origin and fail if one is attempted.
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]
+
+
+def chromium_context(playwright, profile_dir, *, width=1400, height=900):
+    """One Debian-chromium browser with an empty profile folder (skip when chromium is absent)."""
+    from pathlib import Path
+
+    if not Path(CHROMIUM).exists():
+        pytest.skip(f"{CHROMIUM} not found: the browser tests need Debian's chromium (apt-get install -y chromium)")
+    return playwright.chromium.launch_persistent_context(
+        str(profile_dir), executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True,
+        viewport={"width": width, "height": height},
+    )
+
+
+class PageWatch:
+    """Console errors, page errors and requests that left the allowed origin, of one page."""
+
+    def __init__(self, page, allowed_prefix: str):
+        self.errors: list[str] = []
+        self.external: list[str] = []
+        page.on("console", lambda m: self.errors.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
+        page.on("pageerror", lambda e: self.errors.append(f"page error: {e}"))
+
+        def route(r):
+            if r.request.url.startswith(allowed_prefix):
+                r.continue_()
+            else:
+                self.external.append(r.request.url)
+                r.abort()
+
+        page.route("**/*", route)

@@ -15,7 +15,7 @@ import pytest
 import hexaload
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("io", "model", "surrogate", "optimisation", "runs", "plotting", "studies", "campaign", "cli")
+PACKAGES = ("io", "model", "surrogate", "optimisation", "runs", "plotting", "studies", "campaign", "explorer", "cli")
 
 
 def test_layers_contract_is_kept():
