@@ -52,6 +52,7 @@ body { margin:0; font: 14px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, H
 table.hx-legs { border-collapse: collapse; font-size: 12.5px; margin: 6px 0; }
 table.hx-legs td, table.hx-legs th { border:1px solid #d8dde6; padding: 2px 8px; text-align:right; }
 table.hx-legs tr.bad td { background:#fff2e0; }
+table.hx-legs td:last-child { text-align:left; }
 """
 
 _INDEX = """<!DOCTYPE html>

@@ -83,7 +83,7 @@ def _front_traces(fronts, markers, *, dims: tuple[int, ...], showlegend: bool = 
         F = np.asarray(fr["F"], dtype=float).reshape(-1, 3)
         feas = np.ones(len(F), bool) if fr.get("feasible") is None else np.asarray(fr["feasible"], bool)
         custom, tmpl = _hover(fr.get("X"), F, str(fr["label"]) + " · front point %{pointNumber}")
-        symbol = np.where(feas, "circle", "x").tolist()
+        symbol = "circle" if feas.all() else np.where(feas, "circle", "x").tolist()
         marker = {"color": colour, "size": 4 if kind == "3d" else 6, "symbol": symbol, "line": {"width": 0}}
         args = dict(name=f"{fr['label']} ({len(F)})", legendgroup=str(fr["label"]), showlegend=showlegend,
                     mode="markers", marker=marker, customdata=custom, hovertemplate=tmpl,
@@ -163,7 +163,7 @@ def front_parcoords(X: np.ndarray, F: np.ndarray, *, label: str = "", colour_by:
     X : numpy.ndarray, shape (n, 5)
     F : numpy.ndarray, shape (n, 3)
     label : str
-        The front's name (title).
+        The front's name (kept in ``meta``; the caller captions the figure).
     colour_by : int
         Index column (0 WSI, 1 GSI, 2 GLI) that colours the lines.
 
@@ -185,7 +185,7 @@ def front_parcoords(X: np.ndarray, F: np.ndarray, *, label: str = "", colour_by:
     line = {"color": [float(t) for t in F[:, colour_by]], "colorscale": "Viridis", "showscale": True,
             "colorbar": {"title": {"text": INDEX_LABELS[INDEX_NAMES[colour_by]]}, "thickness": 12}}
     fig = go.Figure(go.Parcoords(dimensions=dims, line=line, meta={"role": "parcoords", "label": label, "n": int(len(F))}))
-    fig.update_layout(title=f"{label}: {len(F)} designs" if label else None, margin={"l": 60, "r": 40, "t": 70, "b": 30})
+    fig.update_layout(margin={"l": 60, "r": 40, "t": 60, "b": 30})
     return fig
 
 
@@ -568,8 +568,8 @@ def mechanism_3d(
         Tension positive.
     leg_lengths_mm : numpy.ndarray, shape (6,), optional
     leg_flags : sequence of str, length 6, optional
-        Non-empty for a leg out of stroke, over its rating or past a joint limit: drawn dashed,
-        with a warning marker and the text in the hover.
+        Non-empty for a leg out of stroke, over its rating or past a joint limit: marked with an
+        orange diamond and "⚠ leg i" at its middle, the text in the hover.
     force_N : float, optional
         The test force (arrow label).
     meta : mapping, optional
@@ -599,16 +599,20 @@ def mechanism_3d(
         note = f"<br><b>{flags[i]}</b>" if bad else ""
         fig.add_trace(go.Scatter3d(
             x=[B[i, 0], A[i, 0]], y=[B[i, 1], A[i, 1]], z=[B[i, 2], A[i, 2]], mode="lines",
-            line={"color": _force_colour(F[i], fmax), "width": 10 if not bad else 7, "dash": "dash" if bad else "solid"},
+            line={"color": _force_colour(F[i], fmax), "width": 10},
             name=f"leg {i + 1}: {F[i]:+.0f} N" + (" ⚠" if bad else ""), showlegend=False,
             hovertemplate=f"leg {i + 1}<br>force {F[i]:+.1f} N (tension +){length}{note}<extra></extra>",
         ))
     bad_legs = [i for i in range(6) if flags[i]]
     if bad_legs:
         mid = 0.5 * (B[bad_legs] + A[bad_legs])
-        fig.add_trace(go.Scatter3d(x=mid[:, 0], y=mid[:, 1], z=mid[:, 2], mode="markers+text", name="flagged legs",
-                                   text=["⚠ " + flags[i] for i in bad_legs], textposition="middle right",
-                                   marker={"symbol": "x", "size": 6, "color": "#ff7f0e"}, hoverinfo="skip"))
+        fig.add_trace(go.Scatter3d(x=mid[:, 0], y=mid[:, 1], z=mid[:, 2], mode="markers+text",
+                                   name="flagged leg (out of stroke, joint limit or over rating)",
+                                   text=[f"⚠ leg {i + 1}" for i in bad_legs], textposition="middle right",
+                                   textfont={"color": "#c45500", "size": 13},
+                                   customdata=[flags[i] for i in bad_legs],
+                                   hovertemplate="%{text}: %{customdata}<extra></extra>",
+                                   marker={"symbol": "diamond-open", "size": 9, "color": "#ff7f0e", "line": {"width": 3}}))
     fig.add_trace(go.Scatter3d(x=[P[0], Q[0]], y=[P[1], Q[1]], z=[P[2], Q[2]], mode="lines+markers", name="rod P–Q",
                                line={"color": "#000000", "width": 8}, marker={"size": [4, 6], "color": "#000000"},
                                hovertemplate="%{x:.0f}, %{y:.0f}, %{z:.0f} mm<extra>rod</extra>"))
@@ -629,7 +633,7 @@ def mechanism_3d(
                                        "colorbar": {"title": {"text": "leg force (N)"}, "thickness": 12, "x": 1.0}}))
     fig.update_layout(title=title or None, meta=dict(meta or {}),
                       scene={"xaxis_title": "X (mm)", "yaxis_title": "Y (mm)", "zaxis_title": "Z (mm)", "aspectmode": "data"},
-                      margin={"l": 0, "r": 0, "t": 40 if title else 10, "b": 0},
+                      margin={"l": 20, "r": 0, "t": 40 if title else 10, "b": 0},
                       legend={"orientation": "h", "x": 0, "y": 0, "font": {"size": 11}, "bgcolor": "rgba(255,255,255,0.7)"},
                       uirevision="mechanism")
     return fig

@@ -273,7 +273,7 @@ def _front_figures(fronts: list[dict[str, Any]], markers: list[dict[str, Any]], 
     colour = SCHEME_COLOURS.get(pick["scheme"], "#d62728")
     linked = dict(pick, colour=colour)
     blocks.append(FigureBlock(
-        f"{prefix}-parcoords", f"Parallel coordinates of the {pick['label']} front over genes and indices",
+        f"{prefix}-parcoords", f"Parallel coordinates of the {pick['label']} front ({len(pick['F'])} designs) over genes and indices",
         figure_spec(front_parcoords(pick["X"], pick["F"], label=f"{pick['label']} front")), height=460,
         brush={"target": f"{prefix}-brushed-3d", "trace": 0, "colour": colour},
     ))
