@@ -209,3 +209,14 @@ def test_evaluate_view_is_the_full_model():
     over = [i for i in range(6) if abs(view.pose["leg_forces_N"][i]) > 2000]
     assert [i for i, f in enumerate(view.pose["leg_flags"]) if "over rating" in f] == over
     assert np.all(np.isfinite(view.pose["leg_lengths_mm"]))
+
+
+def test_explore_on_a_port_in_use_is_refused(tmp_path):
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        proc = run_cli("explore", "--port", port, "--no-browser", cwd=tmp_path)
+    assert proc.returncode == 2
+    assert f"port {port} on 127.0.0.1 is in use" in proc.stderr
+    assert "Traceback" not in proc.stderr

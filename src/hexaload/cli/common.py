@@ -60,6 +60,7 @@ PARAMETER_FLAGS: dict[str, str] = {
     "n_samples": "--n",
     "phi_step_deg": "--phi-step",
     "n_psi": "--n-psi",
+    "port": "--port",
 }
 
 _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")

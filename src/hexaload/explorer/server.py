@@ -32,6 +32,11 @@ def serve(app, *, port: int | None = None, open_browser: bool = True, on_ready=N
     app : dash.Dash
     port : int, optional
         Default: a free port (:func:`free_port`).
+
+    Raises
+    ------
+    ValueError
+        ``port`` is in use.
     open_browser : bool
         Open the page in the default browser once the server listens.
     on_ready : callable, optional
@@ -40,6 +45,11 @@ def serve(app, *, port: int | None = None, open_browser: bool = True, on_ready=N
     from hexaload.validation import check_int
 
     port = free_port() if port is None else check_int(port, "port", 1, 65535)
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((HOST, port))
+        except OSError:
+            raise ValueError(f"port {port} on {HOST} is in use; give another port, or none for a free one") from None
     url = f"http://{HOST}:{port}/"
     if on_ready is not None:
         on_ready(url)
