@@ -22,7 +22,13 @@ import sys
 import numpy as np
 
 from hexaload.model.vocabulary import OBJECTIVES
-from hexaload.plotting.interactive import convergence_lines, front_3d, front_parcoords, front_projections, residual_scatter
+from hexaload.plotting.interactive import (
+    convergence_lines,
+    front_3d,
+    front_parcoords,
+    front_projections,
+    residual_scatter,
+)
 from hexaload.studies.html_page import _json_script, figure_spec
 from hexaload.studies.report import html_report
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from hexaload import paper
 from hexaload.io import atomic_write_text, read_json, read_numeric_csv
-from hexaload.model.vocabulary import GENE_NAMES, GENE_SYMBOLS, INDEX_LABELS, INDEX_NAMES, OBJECTIVES
+from hexaload.model.vocabulary import GENE_NAMES, GENE_SYMBOLS, INDEX_LABELS, OBJECTIVES
 from hexaload.studies.html_page import FigureBlock, Section, figure_spec, markdown_html, page_html
 
 __all__ = [
@@ -138,14 +138,10 @@ def _strip_heading(text: str) -> tuple[str | None, str]:
     return None, text
 
 
-def _md_file(path: Path) -> str:
-    return markdown_html(path.read_text(encoding="utf-8")) if path.is_file() else ""
-
-
-def _guard(notes: list[str], what: str, fn: Callable[[], list[FigureBlock]]) -> list[FigureBlock]:
-    """Figures of ``fn``, or none and a note when their files are missing or unreadable."""
+def _guard(notes: list[str], what: str, fn: Callable[..., list[FigureBlock]], *args: Any) -> list[FigureBlock]:
+    """Figures of ``fn(*args)``, or none and a note when their files are missing or unreadable."""
     try:
-        return fn()
+        return fn(*args)
     except (ValueError, OSError, KeyError, IndexError) as exc:
         notes.append(f"{html.escape(what)}: not shown ({html.escape(str(exc))})")
         return []
@@ -473,12 +469,33 @@ def _header(run_dir: Path, info: dict[str, Any] | None, extra: str = "") -> str:
     return text + extra
 
 
+def _reproduce_fronts(run_dir: Path, _folder: Path) -> list[FigureBlock]:
+    """The fronts of ``06_optimisation``, the selections of ``08_selection`` and the baseline marked."""
+    fronts = run_fronts(run_dir)
+    sel = sorted((run_dir / "08_selection").glob("*/selected.json"), key=lambda p: (p.parent.name != "paper_rule", p.parent.name))
+    markers, baseline, scheme = _selected_markers(sel)
+    baseline = (baseline or _baseline_from_indices(run_dir / "01_indices" / "indices.json")
+                or _baseline_computed(fronts[0].get("rig")))
+    return _front_figures(fronts, [*markers, baseline], scheme or "gsi")
+
+
+#: Stage → (what, figures of ``(run_dir, stage folder)``).
+_STAGE_FIGURES: dict[str, tuple[str, Callable[[Path, Path], list[FigureBlock]]]] = {
+    "workspace": ("workspace figures", lambda run, folder: _workspace_figures(folder)),
+    "fit": ("residual figure", lambda run, folder: _fit_figures(folder)),
+    "sensitivity": ("sensitivity figure", lambda run, folder: _sensitivity_figures(folder)),
+    "optimize": ("front figures", _reproduce_fronts),
+    "campaign": ("campaign figure", lambda run, folder: _campaign_figures(folder / "analysis")),
+    "optimisers": ("indicator figure", lambda run, folder: _indicator_figures(folder)),
+    "single_objective": ("convergence figure", lambda run, folder: _convergence_figures(folder)),
+}
+
+
 def _reproduce_sections(run_dir: Path) -> list[Section]:
     from hexaload.studies.reproduce import STAGES
 
     status = _json(run_dir / "stages.json").get("stages", {})
     sections = []
-    fronts_cache: list[dict[str, Any]] | None = None
     for name, _ in STAGES:
         folder_name, default_title = STAGE_FOLDERS.get(name, (name, name))
         folder = run_dir / folder_name
@@ -494,28 +511,9 @@ def _reproduce_sections(run_dir: Path) -> list[Section]:
         if secs is not None:
             notes.append(f"stage <code>{html.escape(name)}</code>: {float(secs):.1f} s; files in <code>{html.escape(folder_name)}/</code>")
         figures: list[FigureBlock] = []
-        if name == "workspace":
-            figures = _guard(notes, "workspace figures", lambda: _workspace_figures(folder))
-        elif name == "fit":
-            figures = _guard(notes, "residual figure", lambda: _fit_figures(folder))
-        elif name == "sensitivity":
-            figures = _guard(notes, "sensitivity figure", lambda: _sensitivity_figures(folder))
-        elif name == "optimize":
-            def fronts_figs():
-                nonlocal fronts_cache
-                fronts_cache = run_fronts(run_dir)
-                sel = sorted((run_dir / "08_selection").glob("*/selected.json"), key=lambda p: (p.parent.name != "paper_rule", p.parent.name))
-                markers, baseline, scheme = _selected_markers(sel)
-                baseline = baseline or _baseline_from_indices(run_dir / "01_indices" / "indices.json") \
-                    or _baseline_computed(fronts_cache[0].get("rig"))
-                return _front_figures(fronts_cache, [*markers, baseline], scheme or "gsi")
-            figures = _guard(notes, "front figures", fronts_figs)
-        elif name == "campaign":
-            figures = _guard(notes, "campaign figure", lambda: _campaign_figures(folder / "analysis"))
-        elif name == "optimisers":
-            figures = _guard(notes, "indicator figure", lambda: _indicator_figures(folder))
-        elif name == "single_objective":
-            figures = _guard(notes, "convergence figure", lambda: _convergence_figures(folder))
+        if name in _STAGE_FIGURES:
+            what, fn = _STAGE_FIGURES[name]
+            figures = _guard(notes, what, fn, run_dir, folder)
         sections.append(Section(name, title or default_title, body=markdown_html(body), figures=tuple(figures), notes=tuple(notes)))
     return sections
 
