@@ -40,7 +40,7 @@ def report_page(quick_study, tmp_path_factory):
             watch = PageWatch(page, "file://")
             page.goto((quick_study / "report.html").as_uri())
             page.wait_for_function("document.body.dataset.hxReady === '1'", timeout=120_000)
-            page.screenshot(path=str(shots / "report.png"), full_page=True)
+            page.screenshot(path=str(shots / "report.png"))  # the top of the page; figures shot one by one below
             yield page, watch, shots
         finally:
             ctx.close()

@@ -21,6 +21,12 @@ methods that pass their arrays here.
     :func:`figure13` (Figure 13).
 :mod:`~hexaload.plotting.tolerance`
     :func:`figure_tolerance`.
+:mod:`~hexaload.plotting.interactive`
+    plotly figures of ``report.html`` and the explorer: :func:`front_3d`, :func:`front_projections`,
+    :func:`front_parcoords`, :func:`boundary_profiles`, :func:`workspace_3d`, :func:`index_surfaces`,
+    :func:`residual_scatter`, :func:`sensitivity_bars`, :func:`campaign_errors`, :func:`indicator_bars`,
+    :func:`convergence_lines`, :func:`mechanism_3d` (import them from the module; plotly is loaded
+    when a figure is built).
 """
 
 from hexaload.plotting.campaign import figure13

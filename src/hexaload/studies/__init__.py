@@ -29,6 +29,8 @@ command line does. Result objects present themselves: ``figure()`` draws through
                                        :func:`write_calibration` — the rig defaults (SPEC §8)
 :mod:`~hexaload.studies.tolerance`     :func:`tolerance_study`, :func:`write_tolerance`
 :mod:`~hexaload.studies.reproduce`     :func:`reproduce` — the whole paper, stage by stage
+:mod:`~hexaload.studies.report`        :func:`html_report`, :func:`write_html_report` —
+                                       ``report.html`` of a run folder (``hexaload report``)
 =====================================  =========================================================
 
 The names are loaded on first use (the studies import much of pymoo and SALib).
@@ -63,6 +65,8 @@ _LAZY = {
     "tolerance_study": "hexaload.studies.tolerance",
     "write_tolerance": "hexaload.studies.tolerance",
     "reproduce": "hexaload.studies.reproduce",
+    "html_report": "hexaload.studies.report",
+    "write_html_report": "hexaload.studies.report",
 }
 __all__ = sorted(_LAZY)
 
