@@ -19,7 +19,8 @@ from hexaload.io.jsonio import dumps
 from hexaload.model.design import Rig
 from hexaload.validation import ParameterError
 
-__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "guard_output", "load_rig", "parse_float_list", "release_outputs"]
+__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "guard_output", "load_rig", "parse_float_list", "release_outputs",
+           "write_report_html"]
 
 RIG_OPTION = typer.Option(None, "--rig", help="TOML file with a \\[rig] table overriding the default rig.")
 JOBS_OPTION = typer.Option(1, "--jobs", "-j", min=1, help="Worker processes.")
@@ -73,6 +74,7 @@ PARAMETER_FLAGS: dict[str, str] = {
     "n_base": "--sobol-n",
     "n_gen_max": "--gen",
     "samples": "--samples",
+    "port": "--port",
 }
 
 _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
@@ -155,3 +157,12 @@ def parse_float_list(text: str, name: str, *, min_len: int = 1) -> list[float]:
             raise ValueError(f"{name}: values must be finite, got {p!r}")
         out.append(x)
     return out
+
+
+def write_report_html(out: Path) -> Path:
+    """Write ``OUT/report.html`` (the interactive report of the folder a command just wrote)."""
+    from hexaload.studies.report import write_html_report
+
+    path = write_html_report(out)
+    typer.echo(f"interactive report: {path}", err=True)
+    return path
