@@ -133,10 +133,10 @@ def test_a_bad_value_shows_a_message_in_the_page(explorer_page):
     _set_field(page, "rod_length", "abc")
     page.wait_for_selector("#hx-error", timeout=15_000)
     text = page.inner_text("#hx-error")
-    assert "rod_length" in text and "[300, 800] mm" in text and "'abc'" in text
+    assert "rod_length" in text and "> 0 mm" in text and "'abc'" in text
     assert page.get_attribute("#hx-indices", "class") == "hx-stale"
-    _set_field(page, "rod_length", "900")
-    page.wait_for_function("() => { const e = document.getElementById('hx-error'); return !!e && e.innerText.includes('900.0'); }",
+    _set_field(page, "rod_length", "-900")
+    page.wait_for_function("() => { const e = document.getElementById('hx-error'); return !!e && e.innerText.includes('-900.0'); }",
                            timeout=15_000)
     _set_field(page, "base_radius", "-5")
     page.wait_for_function("() => document.getElementById('hx-error').innerText.includes('base_radius')", timeout=15_000)
@@ -184,12 +184,12 @@ def test_explore_without_dash_names_the_extra(tmp_path):
 def test_parse_inputs_names_parameter_range_and_value():
     from hexaload.explorer.state import default_values, parse_inputs
 
-    values = dict(default_values(), theta_base="45", u_joint_max="x", psi_deg="70", rating_N="-1")
+    values = dict(default_values(), theta_base="130", u_joint_max="x", psi_deg="70", rating_N="-1")
     with pytest.raises(ValueError) as err:
         parse_inputs(values)
     msg = str(err.value)
-    assert "theta_base must lie in [15, 40] deg, got 45.0" in msg
-    assert "u_joint_max must lie in (0, 90] deg, got 'x'" in msg
+    assert "theta_base must be a number in (0, 120) deg, got 130.0" in msg
+    assert "u_joint_max: a number is expected, got the string 'x'" in msg
     assert "psi_deg must be a number in [0, 60] deg, got 70.0" in msg
     assert "rating_N must be a finite number > 0 N, got -1.0" in msg
 

@@ -117,7 +117,7 @@ def parse_inputs(values: Mapping[str, Any], base_rig: Rig | None = None) -> Expl
     ------
     ValueError
         Every bad field, one ``;``-separated message each naming the parameter, its range and
-        the value given (the library's wording: ``rod_length must lie in [300, 800] mm, got 900.0``).
+        the value given (the library's wording: ``rod_length must be a finite number > 0 mm, got -900.0``).
     """
     errors: list[str] = []
     design = rig = None
