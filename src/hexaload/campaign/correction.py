@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from hexaload.campaign.analysis import read_log
-from hexaload.campaign.plan import FORCE_COLUMNS, LEG_COLUMNS, PlanFile, read_plan
+from hexaload.campaign.plan import PlanFile, read_plan, setpoint_columns
 from hexaload.campaign.plan_poses import read_plan_poses
 from hexaload.model import CONSTRAINTS, check_poses, jacobian, leg_forces, leg_lengths, loading_pose, rod_wrench
 from hexaload.model.rotations import direction_angles, rotation_from_axis_angle
@@ -99,35 +99,12 @@ class Correction:
         return out
 
     def columns(self) -> dict[str, Any]:
-        c = self.plan.conditions
         psi, phi = direction_angles(self.axis)
-        alpha = np.mod(np.degrees(phi) + 90.0, 360.0)
-        cols: dict[str, Any] = {
-            "condition": c.condition,
-            "pass": c.pass_,
-            "segment": c.segment,
-            "phi_deg": c.phi_deg,
-            "psi_deg": c.psi_deg,
-            "force_N": c.force_N,
-            "nx": self.target[:, 0],
-            "ny": self.target[:, 1],
-            "nz": self.target[:, 2],
-            "x_mm": self.position[:, 0],
-            "y_mm": self.position[:, 1],
-            "z_mm": self.position[:, 2],
-            "alpha_deg": alpha,
-            "beta_deg": np.degrees(psi),
-            "gamma_deg": -alpha,
-        }
-        for j, name in enumerate(LEG_COLUMNS):
-            cols[name] = self.setpoints[:, j]
-        for j, name in enumerate(FORCE_COLUMNS):
-            cols[name] = self.leg_forces[:, j]
-        cols["max_abs_leg_force_N"] = np.abs(self.leg_forces).max(axis=-1)
-        cols["out_of_stroke"] = self.out_of_stroke.astype(int)
-        cols["over_rating"] = np.zeros(len(self.status), dtype=int)
-        cols["infeasible"] = self.infeasible.astype(int)
-        cols["flags"] = list(self.flags)
+        cols = setpoint_columns(self.plan.conditions, direction=self.target, position=self.position,
+                                psi_deg=np.degrees(psi), phi_deg=np.degrees(phi), setpoints=self.setpoints,
+                                leg_forces=self.leg_forces, out_of_stroke=self.out_of_stroke,
+                                over_rating=np.zeros(len(self.status), dtype=bool), infeasible=self.infeasible,
+                                flags=self.flags)
         cols["pose_nx"], cols["pose_ny"], cols["pose_nz"] = self.axis[:, 0], self.axis[:, 1], self.axis[:, 2]
         cols["measured_error_deg"] = self.error_deg
         cols["estimate_rows"] = self.rows

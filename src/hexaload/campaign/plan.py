@@ -393,38 +393,49 @@ def build_plan(design: Design | Any, rig: Rig | None = None, matrix: CampaignMat
     )
 
 
-def plan_columns(plan: Plan) -> dict[str, Any]:
-    """The plan as CSV columns (see ``docs/campaign.md`` for the schema)."""
-    c = plan.conditions
-    psi_dir, phi_dir = c.direction_angles_deg()
-    alpha = np.mod(phi_dir + 90.0, 360.0)
+def setpoint_columns(conditions: Any, *, direction: np.ndarray, position: np.ndarray, psi_deg: np.ndarray,
+                     phi_deg: np.ndarray, setpoints: np.ndarray, leg_forces: np.ndarray, out_of_stroke: np.ndarray,
+                     over_rating: np.ndarray, infeasible: np.ndarray, flags: list[str]) -> dict[str, Any]:
+    """The columns every plan CSV shares (see ``docs/campaign.md``): the test matrix's condition,
+    its direction ``n`` (N, 3), the commanded position (N, 3), the Euler angles of the commanded
+    axis from its ``(psi, phi)`` in deg, the actuator set-points and leg forces (N, 6) and the flags."""
+    alpha = np.mod(phi_deg + 90.0, 360.0)
     cols: dict[str, Any] = {
-        "condition": c.condition,
-        "pass": c.pass_,
-        "segment": c.segment,
-        "phi_deg": c.phi_deg,
-        "psi_deg": c.psi_deg,
-        "force_N": c.force_N,
-        "nx": plan.direction[:, 0],
-        "ny": plan.direction[:, 1],
-        "nz": plan.direction[:, 2],
-        "x_mm": plan.position[:, 0],
-        "y_mm": plan.position[:, 1],
-        "z_mm": plan.position[:, 2],
+        "condition": conditions.condition,
+        "pass": conditions.pass_,
+        "segment": conditions.segment,
+        "phi_deg": conditions.phi_deg,
+        "psi_deg": conditions.psi_deg,
+        "force_N": conditions.force_N,
+        "nx": direction[:, 0],
+        "ny": direction[:, 1],
+        "nz": direction[:, 2],
+        "x_mm": position[:, 0],
+        "y_mm": position[:, 1],
+        "z_mm": position[:, 2],
         "alpha_deg": alpha,
-        "beta_deg": psi_dir,
+        "beta_deg": psi_deg,
         "gamma_deg": -alpha,
     }
     for j, name in enumerate(LEG_COLUMNS):
-        cols[name] = plan.setpoints[:, j]
+        cols[name] = setpoints[:, j]
     for j, name in enumerate(FORCE_COLUMNS):
-        cols[name] = plan.leg_forces[:, j]
-    cols["max_abs_leg_force_N"] = np.abs(plan.leg_forces).max(axis=-1)
-    cols["out_of_stroke"] = plan.out_of_stroke.astype(int)
-    cols["over_rating"] = plan.over_rating.astype(int)
-    cols["infeasible"] = plan.infeasible.astype(int)
-    cols["flags"] = list(plan.flags)
+        cols[name] = leg_forces[:, j]
+    cols["max_abs_leg_force_N"] = np.abs(leg_forces).max(axis=-1)
+    cols["out_of_stroke"] = np.asarray(out_of_stroke).astype(int)
+    cols["over_rating"] = np.asarray(over_rating).astype(int)
+    cols["infeasible"] = np.asarray(infeasible).astype(int)
+    cols["flags"] = list(flags)
     return cols
+
+
+def plan_columns(plan: Plan) -> dict[str, Any]:
+    """The plan as CSV columns (see ``docs/campaign.md`` for the schema)."""
+    psi_dir, phi_dir = plan.conditions.direction_angles_deg()
+    return setpoint_columns(plan.conditions, direction=plan.direction, position=plan.position, psi_deg=psi_dir,
+                            phi_deg=phi_dir, setpoints=plan.setpoints, leg_forces=plan.leg_forces,
+                            out_of_stroke=plan.out_of_stroke, over_rating=plan.over_rating,
+                            infeasible=plan.infeasible, flags=plan.flags)
 
 
 def write_plan(plan: Plan, path: str | Path, *, command: str, config: dict[str, Any]) -> Path:
