@@ -1,4 +1,4 @@
-"""Evaluating many designs: chunks over worker processes, a progress callback, a table out."""
+"""Evaluating many designs: chunks over the workers of a scheduler, a progress callback, a table out."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 
 from hexaload.model.design import GENE_NAMES, Rig, check_design_array
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
-from hexaload.parallel import map_tasks
+from hexaload.execution import balanced_chunks, resolve
 
 __all__ = ["INDEX_COLUMNS", "evaluate_designs", "index_records", "indices_table"]
 
@@ -28,10 +28,14 @@ def evaluate_designs(
     settings: IndexSettings | None = None,
     *,
     jobs: int = 1,
-    chunk: int = 32,
+    scheduler=None,
+    chunk: int | None = None,
     on_progress: Callable[[int], None] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Indices of a batch of designs, optionally in ``jobs`` worker processes.
+    """Indices of a batch of designs, in chunks over the workers of a scheduler.
+
+    The results do not depend on the scheduler nor on the chunks (each design's indices are
+    computed independently of the others in its batch, bit for bit).
 
     Parameters
     ----------
@@ -39,9 +43,15 @@ def evaluate_designs(
     rig : Rig, optional
     settings : IndexSettings, optional
     jobs : int
-        Worker processes (1: in this process).
-    chunk : int
-        Designs per task (progress is reported per task).
+        Worker processes of a local pool (1: in this process); the same as
+        ``scheduler="local:<jobs>"``.
+    scheduler : Scheduler or str, optional
+        Where the chunks run (:mod:`hexaload.execution`: ``"local:N"``, ``"dask-local:N"``,
+        ``"tcp://HOST:PORT"`` or a :class:`~hexaload.execution.Scheduler`, left open).
+    chunk : int, optional
+        Designs per task (progress is reported per task). Default: balanced over the
+        scheduler's workers (:func:`hexaload.execution.balanced_chunks`, 10 to 50 designs per
+        task, smaller ones last, so the workers finish together).
     on_progress : callable, optional
         Called with the number of designs finished by each task.
 
@@ -53,9 +63,19 @@ def evaluate_designs(
     X = check_design_array(designs).reshape(-1, len(GENE_NAMES))
     rig = Rig() if rig is None else rig
     settings = IndexSettings() if settings is None else settings
-    tasks = [(X[i : i + chunk], rig, settings) for i in range(0, X.shape[0], chunk)]
+    n = X.shape[0]
     done = None if on_progress is None else (lambda task, _res: on_progress(task[0].shape[0]))
-    parts = map_tasks(_chunk_indices, tasks, jobs=jobs, on_done=done)
+    with resolve(scheduler, jobs) as sched:
+        if chunk is None:
+            slices = balanced_chunks(n, sched.workers, smallest=20 if sched.is_dask else 10)
+        else:
+            chunk = int(chunk)
+            if chunk < 1:
+                raise ValueError(f"chunk must be an integer >= 1, got {chunk}")
+            slices = [(i, min(n, i + chunk)) for i in range(0, n, chunk)]
+        tasks = [(X[a:b], rig, settings) for a, b in slices]
+        names = [f"designs {a}-{b - 1}" for a, b in slices]
+        parts = sched.map(_chunk_indices, tasks, on_done=done, names=names)
     out = np.concatenate(parts, axis=0) if parts else np.zeros((0, 6))
     names = np.asarray(LIMIT_NAMES, dtype=object)
     return {

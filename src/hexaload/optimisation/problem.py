@@ -25,7 +25,6 @@ are dominated by every design with a home pose; nothing NaN reaches pymoo or the
 from __future__ import annotations
 
 import hashlib
-import math
 from pathlib import Path
 from typing import Any
 
@@ -165,14 +164,29 @@ class SurrogateProblem(MechanismProblem):
 class FullModelProblem(MechanismProblem):
     """Objectives and constraint from the full model, the whole population per call.
 
+    The population is split into balanced chunks over the workers of ``scheduler`` (or of a
+    ``jobs``-process pool), which stay up from one generation to the next (a warm pool for the
+    whole run). The results do not depend on where they were computed.
+
     Parameters
     ----------
     rig : Rig, optional
         Default: ``Rig()`` (the calibrated defaults).
     settings : IndexSettings, optional
     jobs : int
-        Worker processes for each population evaluation (1: in this process).
+        Worker processes for each population evaluation (1: in this process); the process-wide
+        warm pool of :func:`hexaload.execution.shared_pool`.
+    scheduler : Scheduler or str, optional
+        Where the chunks run instead (:mod:`hexaload.execution`); a specification string opens
+        a scheduler owned by the problem (:meth:`close` stops it), a
+        :class:`~hexaload.execution.Scheduler` is used as it is and left open.
     wsi_min : float
+
+    Notes
+    -----
+    The scheduler is not part of the problem's fingerprint (:meth:`run_config`), so a run
+    started on one scheduler resumes on another; it is not pickled either: a copy of the
+    problem sent to a worker evaluates in that worker's process.
     """
 
     source = "full"
@@ -183,25 +197,49 @@ class FullModelProblem(MechanismProblem):
         settings: IndexSettings | None = None,
         *,
         jobs: int = 1,
+        scheduler=None,
         wsi_min: float = DEFAULT_WSI_MIN,
     ) -> None:
         check_int(jobs, "jobs", 1)
         self.rig = Rig() if rig is None else rig
         self.settings = IndexSettings() if settings is None else settings
         self.jobs = jobs
+        self._owned_scheduler = None
+        if scheduler is not None and not hasattr(scheduler, "map"):
+            from hexaload.execution import Scheduler
+
+            if jobs != 1:
+                raise ParameterError("jobs", f"give either jobs or scheduler, not both (jobs={jobs}, scheduler={scheduler!r})")
+            scheduler = self._owned_scheduler = Scheduler(scheduler)
+        self.scheduler = scheduler
         super().__init__(wsi_min=wsi_min)
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["scheduler"] = None
+        state["_owned_scheduler"] = None
+        state["jobs"] = 1
+        return state
+
+    def close(self) -> None:
+        """Stop the workers of a scheduler this problem opened itself (idempotent)."""
+        owned, self._owned_scheduler = self._owned_scheduler, None
+        if owned is not None:
+            owned.close()
+            self.scheduler = None
 
     def indices(self, X: np.ndarray) -> np.ndarray:
         from hexaload.model.evaluate import evaluate_designs
 
-        n = X.shape[0]
-        # a few tasks per worker balances the load; one task when in-process
-        chunk = n if self.jobs == 1 else max(1, math.ceil(n / (4 * self.jobs)))
-        res = evaluate_designs(X, self.rig, self.settings, jobs=self.jobs, chunk=max(chunk, 1))
+        if self.scheduler is not None:
+            res = evaluate_designs(X, self.rig, self.settings, scheduler=self.scheduler)
+        else:
+            res = evaluate_designs(X, self.rig, self.settings, jobs=self.jobs)
         return np.column_stack([res[o] for o in OBJECTIVES])
 
     def run_config(self) -> dict[str, Any]:
-        # jobs is left out on purpose: it does not change any result, so a resume may use another
+        # jobs and scheduler are left out on purpose: they do not change any result, so a
+        # resume may use others
         return {
             **super().run_config(),
             "rig": self.rig.model_dump(mode="json"),
@@ -234,15 +272,17 @@ def make_problem(
     rig: Rig | None = None,
     settings: IndexSettings | None = None,
     jobs: int = 1,
+    scheduler=None,
     wsi_min: float = DEFAULT_WSI_MIN,
 ) -> MechanismProblem:
-    """The problem for ``model`` (``"surrogate"`` needs ``surrogates``; ``"full"`` uses the rig)."""
+    """The problem for ``model`` (``"surrogate"`` needs ``surrogates``; ``"full"`` uses the rig,
+    evaluated on ``scheduler`` or ``jobs`` processes, see :class:`FullModelProblem`)."""
     check_option(model, "model", MODEL_SOURCES)
     if model == "surrogate":
         if surrogates is None:
             raise ParameterError("surrogates", "the surrogate model needs a surrogate set (surrogates, a folder written by `hexaload fit`)")
         return SurrogateProblem(surrogates, wsi_min=wsi_min)
-    return FullModelProblem(rig, settings, jobs=jobs, wsi_min=wsi_min)
+    return FullModelProblem(rig, settings, jobs=jobs, scheduler=scheduler, wsi_min=wsi_min)
 
 
 def mechanism_problem(
@@ -252,6 +292,7 @@ def mechanism_problem(
     eta_file: str | Path | None = None,
     rig=None,
     jobs: int = 1,
+    scheduler=None,
     wsi_min: float = 25.0,
 ) -> tuple[Problem, dict[str, np.ndarray], dict[str, Any]]:
     """The mechanism problem and η vectors the studies' commands use.
@@ -266,6 +307,8 @@ def mechanism_problem(
     rig : Rig, optional
     jobs : int
         Worker processes of the full model.
+    scheduler : Scheduler or str, optional
+        Where the full model's chunks run (see :class:`FullModelProblem`).
     wsi_min : float
         Constraint WSI >= wsi_min (deg).
 
@@ -283,7 +326,7 @@ def mechanism_problem(
         )
     eta = read_eta_file(eta_file)
     surrogates = load_surrogates(models) if model == "surrogate" else None
-    problem = make_problem(model, surrogates=surrogates, rig=rig, jobs=jobs, wsi_min=wsi_min)
+    problem = make_problem(model, surrogates=surrogates, rig=rig, jobs=jobs, scheduler=scheduler, wsi_min=wsi_min)
     desc = {"model": model, "models": None if models is None else str(models), "eta_file": str(eta_file),
             "wsi_min_deg": float(wsi_min)}
     return problem, eta, desc

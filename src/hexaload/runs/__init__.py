@@ -15,11 +15,14 @@ One writer per output (:mod:`~hexaload.runs.lock`)
     :class:`OutputLock`, :func:`output_lock`.
 NSGA-II run folders (:mod:`~hexaload.runs.nsga2`, :mod:`~hexaload.runs.checkpoint`, :mod:`~hexaload.runs.fronts`)
     :func:`run_nsga2`, :class:`RunRecorder` — the in-memory algorithm of
-    :mod:`hexaload.optimisation.nsga2` with a per-generation recorder; :func:`load_checkpoint`;
+    :mod:`hexaload.optimisation.nsga2` with a per-generation recorder; :func:`prepare_nsga2`,
+    :func:`compute_nsga2`, :func:`record_nsga2` — the same run computed on a worker and
+    recorded here; :func:`load_checkpoint`;
     :func:`population_columns`, :func:`read_front`, :func:`read_history` — the one schema of
     population and front tables.
 Mechanism optimisation runs (:mod:`~hexaload.runs.mechanism`)
-    :func:`run_scheme` (``hexaload optimize``), :func:`read_run_front`, :class:`RunFront`.
+    :func:`run_scheme` (``hexaload optimize``), :func:`prepare_scheme`, :func:`read_run_front`,
+    :class:`RunFront`.
 Sampling runs (:mod:`~hexaload.runs.sampling`)
     :class:`SamplingRun`, :func:`sample_designs` — ``hexaload sample``, append-only and
     resumable row for row.
@@ -30,35 +33,51 @@ See ``docs/architecture.md``.
 from hexaload.runs.checkpoint import Checkpoint, load_checkpoint
 from hexaload.runs.fronts import FrontTable, population_columns, read_front, read_history
 from hexaload.runs.lock import OutputLock, output_lock
-from hexaload.runs.mechanism import RunFront, read_run_front, run_scheme
+from hexaload.runs.mechanism import RunFront, prepare_scheme, read_run_front, run_scheme
 from hexaload.runs.metadata import package_versions, read_run_info, sidecar_path, write_run_info, write_sidecar_info
-from hexaload.runs.nsga2 import RunRecorder, run_nsga2
+from hexaload.runs.nsga2 import (
+    ComputedRun,
+    NSGA2Task,
+    PreparedRun,
+    RunRecorder,
+    compute_nsga2,
+    prepare_nsga2,
+    record_nsga2,
+    run_nsga2,
+)
 from hexaload.runs.sampling import SamplingResult, SamplingRun, sample_designs
 from hexaload.runs.settings import check_same_settings, differences, normalise, problem_fingerprint
 from hexaload.runs.steps import StepLog, read_step, write_step
 
 __all__ = [
     "Checkpoint",
+    "ComputedRun",
     "FrontTable",
+    "NSGA2Task",
     "OutputLock",
+    "PreparedRun",
     "RunFront",
     "RunRecorder",
     "SamplingResult",
     "SamplingRun",
     "StepLog",
     "check_same_settings",
+    "compute_nsga2",
     "differences",
     "load_checkpoint",
     "normalise",
     "output_lock",
     "package_versions",
     "population_columns",
+    "prepare_nsga2",
+    "prepare_scheme",
     "problem_fingerprint",
     "read_front",
     "read_history",
     "read_run_front",
     "read_run_info",
     "read_step",
+    "record_nsga2",
     "run_nsga2",
     "run_scheme",
     "sample_designs",

@@ -22,13 +22,29 @@ from hexaload.optimisation.problem import MechanismProblem
 from hexaload.optimisation.schemes import SCHEME_LABELS, Scheme
 from hexaload.runs.fronts import read_front
 from hexaload.runs.metadata import read_run_info
-from hexaload.runs.nsga2 import run_nsga2
+from hexaload.runs.nsga2 import PreparedRun, prepare_nsga2, run_nsga2
 from hexaload.validation import check_type
 
-__all__ = ["RUN_KIND", "RunFront", "read_run_front", "run_scheme"]
+__all__ = ["RUN_KIND", "RunFront", "prepare_scheme", "read_run_front", "run_scheme", "scheme_config"]
 
 #: ``config.extra.kind`` of a run folder written by :func:`run_scheme`.
 RUN_KIND = "hexaload.mechanism-optimisation"
+
+
+def scheme_config(problem: MechanismProblem, scheme: Scheme, rig: Rig | None = None) -> dict[str, Any]:
+    """The ``config.extra`` a scheme's run records (and a resume must match)."""
+    check_type(problem, "problem", MechanismProblem, "a hexaload MechanismProblem")
+    check_type(scheme, "scheme", Scheme, "a Scheme")
+    the_rig = getattr(problem, "rig", None) or (Rig() if rig is None else rig)
+    return {
+        "kind": RUN_KIND,
+        "scheme": scheme.name,
+        "scheme_label": scheme.label,
+        "eta": scheme.eta.tolist(),
+        "model": problem.source,
+        "wsi_min_deg": problem.wsi_min,
+        "rig": the_rig.model_dump(mode="json"),
+    }
 
 
 def run_scheme(
@@ -65,18 +81,7 @@ def run_scheme(
     -------
     RunResult
     """
-    check_type(problem, "problem", MechanismProblem, "a hexaload MechanismProblem")
-    check_type(scheme, "scheme", Scheme, "a Scheme")
-    the_rig = getattr(problem, "rig", None) or (Rig() if rig is None else rig)
-    extra: dict[str, Any] = {
-        "kind": RUN_KIND,
-        "scheme": scheme.name,
-        "scheme_label": scheme.label,
-        "eta": scheme.eta.tolist(),
-        "model": problem.source,
-        "wsi_min_deg": problem.wsi_min,
-        "rig": the_rig.model_dump(mode="json"),
-    }
+    extra = scheme_config(problem, scheme, rig)
     return run_nsga2(
         problem,
         out_dir,
@@ -91,6 +96,26 @@ def run_scheme(
         command=command,
         extra_config=extra,
     )
+
+
+def prepare_scheme(
+    problem: MechanismProblem,
+    scheme: Scheme,
+    out_dir: str | Path,
+    *,
+    seed: int,
+    pop_size: int = 200,
+    n_gen: int = 100,
+    rig: Rig | None = None,
+    resume: bool = False,
+    command: str = "optimize",
+) -> PreparedRun:
+    """The run of :func:`run_scheme`, prepared to be computed elsewhere
+    (:func:`hexaload.runs.nsga2.compute_nsga2`, then :func:`hexaload.runs.nsga2.record_nsga2`)."""
+    return prepare_nsga2(
+        problem, out_dir, seed=seed, pop_size=pop_size, n_gen=n_gen, eta_c=scheme.eta_c, eta_m=scheme.eta_m,
+        resume=resume, command=command, extra_config=scheme_config(problem, scheme, rig),
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)

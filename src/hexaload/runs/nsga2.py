@@ -14,6 +14,13 @@ A run interrupted at any point (an exception in a callback, in the problem, Ctrl
 process) is resumed with ``resume=True`` from the last complete checkpoint and reaches exactly
 the same result as an uninterrupted run (:meth:`NSGA2Run.restore`).
 
+A run can also be computed elsewhere (a worker process, a Dask worker) and recorded here:
+:func:`prepare_nsga2` reads the folder (checkpoint, settings) and gives a picklable
+:class:`NSGA2Task`; :func:`compute_nsga2` runs it in memory and returns every generation's
+report; :func:`record_nsga2` writes the folder from them, with the same content as
+:func:`run_nsga2` writes generation by generation (only times differ). Only this process
+writes files; the worker needs no shared file system.
+
 Objective signs: pymoo minimises. A problem that maximises a quantity returns its negative in
 ``F`` and declares ``objective_senses`` (``"max"``); every file in the run folder except the
 raw checkpoint reports such objectives with their natural sign.
@@ -22,7 +29,9 @@ raw checkpoint reports such objectives with their natural sign.
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -32,14 +41,23 @@ from pymoo.core.problem import Problem
 
 from hexaload.io import progress, read_numeric_csv, write_csv
 from hexaload.optimisation.labels import ProblemLabels, generation_summary
-from hexaload.optimisation.nsga2 import GenerationReport, NSGA2Run, RunResult
+from hexaload.optimisation.nsga2 import AlgorithmState, GenerationReport, NSGA2Run, RunResult
 from hexaload.runs.checkpoint import Checkpoint, load_checkpoint, write_checkpoint
 from hexaload.runs.fronts import population_columns
 from hexaload.runs.metadata import note_resume, write_run_info
 from hexaload.runs.settings import check_same_settings, normalise, problem_fingerprint
 from hexaload.validation import check_bool
 
-__all__ = ["RunRecorder", "run_nsga2"]
+__all__ = [
+    "ComputedRun",
+    "NSGA2Task",
+    "PreparedRun",
+    "RunRecorder",
+    "compute_nsga2",
+    "prepare_nsga2",
+    "record_nsga2",
+    "run_nsga2",
+]
 
 
 def _history_columns(generation: int, labels: ProblemLabels, arrays: Mapping[str, np.ndarray], cv: np.ndarray):
@@ -109,10 +127,189 @@ class RunRecorder:
         write_csv(self.run_dir / "generations.csv", {k: [r[k] for r in self.summary] for k in names})
         write_checkpoint(self.run_dir, state, self.config, completed=report.last)
 
+    def record_all(self, reports: list[GenerationReport]) -> None:
+        """Write the files of several generations at once (a run computed elsewhere): the same
+        files as calling the recorder after each, with one summary and one checkpoint write."""
+        if not reports:
+            return
+        for report in reports:
+            arrays = report.state.arrays
+            write_csv(self.run_dir / "history" / f"generation_{report.generation:04d}.csv",
+                      _history_columns(report.generation, self.labels, arrays, report.CV))
+            self.summary.append(generation_summary(report.generation, report.n_eval, self.labels, arrays["F"], report.CV))
+        names = list(self.summary[0])
+        write_csv(self.run_dir / "generations.csv", {k: [r[k] for r in self.summary] for k in names})
+        last = reports[-1]
+        write_checkpoint(self.run_dir, last.state, self.config, completed=last.last)
+
     def finish(self, result: RunResult) -> None:
         """Write ``front.csv`` of the final population."""
         write_csv(self.run_dir / "front.csv",
                   population_columns(self.labels, result.X, result.F, result.G, result.H, result.CV, result.front))
+
+
+@dataclass(frozen=True)
+class NSGA2Task:
+    """What a worker needs to compute one NSGA-II run in memory (picklable, no paths).
+
+    Attributes
+    ----------
+    problem : pymoo Problem
+    options : dict
+        Keyword arguments of :class:`~hexaload.optimisation.nsga2.NSGA2Run`.
+    start : AlgorithmState or None
+        The checkpointed state to continue from (None: a new run).
+    """
+
+    problem: Problem
+    options: dict[str, Any]
+    start: AlgorithmState | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class ComputedRun:
+    """What :func:`compute_nsga2` sends back: each generation's report and the result."""
+
+    reports: list[GenerationReport] = field(repr=False)
+    result: RunResult = field(repr=False)
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class PreparedRun:
+    """A run folder read and checked by :func:`prepare_nsga2`, ready to be computed anywhere.
+
+    Attributes
+    ----------
+    run_dir : pathlib.Path
+    task : NSGA2Task
+    fingerprint : dict
+        The settings every checkpoint records (a resume must match them).
+    checkpoint : Checkpoint or None
+        The checkpoint the run continues from.
+    labels : ProblemLabels
+    command : str
+    seed, n_gen : int
+    """
+
+    run_dir: Path
+    task: NSGA2Task
+    fingerprint: dict[str, Any] = field(repr=False)
+    checkpoint: Checkpoint | None = field(repr=False)
+    labels: ProblemLabels = field(repr=False)
+    command: str = "nsga2"
+    seed: int = 0
+    n_gen: int = 0
+    run: NSGA2Run | None = field(default=None, repr=False, compare=False)
+
+
+def prepare_nsga2(
+    problem: Problem,
+    out_dir: str | Path,
+    *,
+    seed: int,
+    pop_size: int = 200,
+    n_gen: int = 100,
+    eta_c: ArrayLike = 20.0,
+    eta_m: ArrayLike = 20.0,
+    prob_crossover: float = 0.9,
+    prob_var_crossover: ArrayLike = 0.5,
+    prob_mutation: ArrayLike | None = None,
+    eliminate_duplicates: bool = True,
+    resume: bool = False,
+    labels: ProblemLabels | None = None,
+    command: str = "nsga2",
+    extra_config: Mapping[str, Any] | None = None,
+) -> PreparedRun:
+    """Check the settings against ``out_dir`` and build the run's :class:`NSGA2Task`; writes nothing.
+
+    Parameters and errors as :func:`run_nsga2`.
+    """
+    check_bool(resume, "resume")
+    options: dict[str, Any] = dict(
+        seed=seed,
+        pop_size=pop_size,
+        n_gen=n_gen,
+        eta_c=eta_c,
+        eta_m=eta_m,
+        prob_crossover=prob_crossover,
+        prob_var_crossover=prob_var_crossover,
+        prob_mutation=prob_mutation,
+        eliminate_duplicates=eliminate_duplicates,
+        labels=labels,
+    )
+    run = NSGA2Run(problem, **options)
+    labels = run.labels
+    options["labels"] = labels
+    run_dir = Path(out_dir)
+    fingerprint = normalise(
+        {
+            **run.settings(),
+            "problem": problem_fingerprint(problem),
+            "labels": labels.to_dict(),
+            "extra": dict(extra_config) if extra_config is not None else None,
+        }
+    )
+    ck: Checkpoint | None = load_checkpoint(run_dir)
+    if ck is not None and not resume:
+        raise ValueError(
+            f"{run_dir} already holds a run checkpointed at generation {ck.generation}; "
+            "pass resume=True to continue it, or choose an empty folder"
+        )
+    start = None
+    if ck is not None:
+        check_same_settings(ck.config, fingerprint, what=f"cannot resume {run_dir}: the settings differ from the checkpoint")
+        if run.n_gen < ck.generation:
+            raise ValueError(f"n_gen must be >= the checkpointed generation {ck.generation}, got {run.n_gen}")
+        start = ck.algorithm_state()
+    return PreparedRun(run_dir=run_dir, task=NSGA2Task(problem, options, start), fingerprint=fingerprint,
+                       checkpoint=ck, labels=labels, command=command, seed=run.seed, n_gen=run.n_gen,
+                       run=run)  # fmt: skip
+
+
+def compute_nsga2(task: NSGA2Task) -> ComputedRun:
+    """Run ``task`` in memory (on a worker): every generation's report and the final result."""
+    t0 = time.perf_counter()
+    run = NSGA2Run(task.problem, **task.options)
+    if task.start is not None:
+        run.restore(task.start)
+    reports: list[GenerationReport] = []
+    result = run.run(reports.append)
+    return ComputedRun(reports=reports, result=result, seconds=time.perf_counter() - t0)
+
+
+def _open_folder(prepared: PreparedRun) -> list[dict[str, float]]:
+    """Write ``run.json`` of a new run (or the resume note); the summary rows so far."""
+    run_dir, ck = prepared.run_dir, prepared.checkpoint
+    if ck is not None:
+        summary = _read_summary(run_dir, ck.generation, prepared.labels)
+        note_resume(run_dir, at_generation=ck.generation, n_gen=prepared.n_gen)
+        return summary
+    run_dir.mkdir(parents=True, exist_ok=True)
+    _remove_orphans(run_dir)
+    write_run_info(run_dir, command=prepared.command, config={**prepared.fingerprint, "n_gen": prepared.n_gen},
+                   seed=prepared.seed)  # fmt: skip
+    return []
+
+
+def _close_folder(prepared: PreparedRun, recorder: RunRecorder, result: RunResult) -> RunResult:
+    ck = prepared.checkpoint
+    if ck is not None and result.generation == ck.generation and not ck.completed:
+        write_checkpoint(prepared.run_dir, result.state, prepared.fingerprint, completed=True)
+    recorder.finish(result)
+    return dataclasses.replace(result, run_dir=prepared.run_dir)
+
+
+def record_nsga2(prepared: PreparedRun, computed: ComputedRun) -> RunResult:
+    """Write the run folder of a run computed elsewhere (:func:`compute_nsga2`).
+
+    The folder ends as :func:`run_nsga2` would have left it: ``run.json``, the history of
+    every generation, ``generations.csv``, the last checkpoint and ``front.csv``.
+    """
+    summary = _open_folder(prepared)
+    recorder = RunRecorder(prepared.run_dir, prepared.labels, prepared.fingerprint, summary)
+    recorder.record_all(computed.reports)
+    return _close_folder(prepared, recorder, computed.result)
 
 
 def run_nsga2(
@@ -172,49 +369,17 @@ def run_nsga2(
         Invalid settings, a problem without bounds, an existing run with ``resume=False``, a
         checkpoint whose configuration differs, or ``n_gen`` below the checkpointed generation.
     """
-    check_bool(resume, "resume")
-    run = NSGA2Run(
-        problem,
-        seed=seed,
-        pop_size=pop_size,
-        n_gen=n_gen,
-        eta_c=eta_c,
-        eta_m=eta_m,
-        prob_crossover=prob_crossover,
-        prob_var_crossover=prob_var_crossover,
-        prob_mutation=prob_mutation,
-        eliminate_duplicates=eliminate_duplicates,
-        labels=labels,
-    )
-    labels = run.labels
-    run_dir = Path(out_dir)
-    fingerprint = normalise(
-        {
-            **run.settings(),
-            "problem": problem_fingerprint(problem),
-            "labels": labels.to_dict(),
-            "extra": dict(extra_config) if extra_config is not None else None,
-        }
-    )
-
-    ck: Checkpoint | None = load_checkpoint(run_dir)
-    if ck is not None and not resume:
-        raise ValueError(
-            f"{run_dir} already holds a run checkpointed at generation {ck.generation}; "
-            "pass resume=True to continue it, or choose an empty folder"
-        )
-    if ck is not None:
-        check_same_settings(ck.config, fingerprint, what=f"cannot resume {run_dir}: the settings differ from the checkpoint")
-        run.restore(ck.algorithm_state())
-        summary = _read_summary(run_dir, ck.generation, labels)
-        note_resume(run_dir, at_generation=ck.generation, n_gen=run.n_gen)
-    else:
-        run_dir.mkdir(parents=True, exist_ok=True)
-        _remove_orphans(run_dir)
-        write_run_info(run_dir, command=command, config={**fingerprint, "n_gen": run.n_gen}, seed=run.seed)
-        summary = []
-
-    recorder = RunRecorder(run_dir, labels, fingerprint, summary)
+    prepared = prepare_nsga2(
+        problem, out_dir, seed=seed, pop_size=pop_size, n_gen=n_gen, eta_c=eta_c, eta_m=eta_m,
+        prob_crossover=prob_crossover, prob_var_crossover=prob_var_crossover, prob_mutation=prob_mutation,
+        eliminate_duplicates=eliminate_duplicates, resume=resume, labels=labels, command=command,
+        extra_config=extra_config,
+    )  # fmt: skip
+    run = prepared.run
+    if prepared.task.start is not None:
+        run.restore(prepared.task.start)
+    summary = _open_folder(prepared)
+    recorder = RunRecorder(prepared.run_dir, prepared.labels, prepared.fingerprint, summary)
     with progress("NSGA-II", total=run.n_gen, enabled=show_progress, completed=run.start) as bar:
 
         def each_generation(report: GenerationReport) -> None:
@@ -224,8 +389,4 @@ def run_nsga2(
                 callback(report)
 
         result = run.run(each_generation)
-
-    if ck is not None and result.generation == ck.generation and not ck.completed:
-        write_checkpoint(run_dir, result.state, fingerprint, completed=True)
-    recorder.finish(result)
-    return dataclasses.replace(result, run_dir=run_dir)
+    return _close_folder(prepared, recorder, result)

@@ -266,12 +266,15 @@ class SamplingRun:
         return cls(out, n, seed, chunk, rig, settings, designs, state, done, dropped, lock_fh)
 
     # ------------------------------------------------------------------ running
-    def run(self, *, jobs: int = 1, on_progress: Callable[[int], None] | None = None,
+    def run(self, *, jobs: int = 1, scheduler=None, on_progress: Callable[[int], None] | None = None,
             command: str = "sample", extra_config: dict[str, Any] | None = None) -> SamplingResult:  # fmt: skip
-        """Evaluate the remaining chunks in ``jobs`` processes, then write the output.
+        """Evaluate the remaining chunks in ``jobs`` processes (or on ``scheduler``, see
+        :mod:`hexaload.execution`), then write the output.
 
-        ``on_progress(k)`` is called after each chunk of ``k`` designs has been persisted (an
-        exception raised by it stops the run; what was persisted stays and can be resumed).
+        The chunks are persisted in sample order as they come back (the workers return
+        arrays; only this process writes files). ``on_progress(k)`` is called after each chunk
+        of ``k`` designs has been persisted (an exception raised by it stops the run; what was
+        persisted stays and can be resumed).
         """
         result = SamplingResult(self.out, self.n, self.seed, self.chunk, resumed_rows=self.done)
         if self.already_complete:
@@ -281,7 +284,7 @@ class SamplingRun:
             result.nan_rows = int(summary.get("nan_rows", 0))
             result.limits = dict(summary.get("wsi_limits", {}))
             return result
-        from hexaload.parallel import map_tasks
+        from hexaload.execution import map_tasks
 
         check_int(jobs, "jobs", 1)
         pdir = partial_dir(self.out)
@@ -303,7 +306,8 @@ class SamplingRun:
                     if on_progress is not None:
                         on_progress(k)
 
-                map_tasks(_eval_chunk, tasks, jobs=jobs, on_done=persist)
+                names = [f"designs {s}-{min(s + self.chunk, self.n) - 1}" for s, *_ in tasks]
+                map_tasks(_eval_chunk, tasks, jobs=jobs, scheduler=scheduler, on_done=persist, names=names)
             result.seconds = time.perf_counter() - t0
             self._finish(result, command, extra_config or {})
         finally:
@@ -360,13 +364,14 @@ def sample_designs(
     rig: Rig | None = None,
     settings: IndexSettings | None = None,
     jobs: int = 1,
+    scheduler=None,
     chunk: int | None = None,
     overwrite: bool = False,
     on_progress: Callable[[int], None] | None = None,
 ) -> SamplingResult:
     """Open (or resume) and run a sampling run in one call; see :class:`SamplingRun`."""
     run = SamplingRun.open(out, n, seed, rig=rig, settings=settings, chunk=chunk, overwrite=overwrite)
-    return run.run(jobs=jobs, on_progress=on_progress)
+    return run.run(jobs=jobs, scheduler=scheduler, on_progress=on_progress)
 
 
 # ---------------------------------------------------------------------------------------------

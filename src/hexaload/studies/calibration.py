@@ -30,7 +30,7 @@ from hexaload.io.tables import table_to_markdown
 from hexaload.model.design import Design, Rig
 from hexaload.model.indices import IndexSettings, compute_indices
 from hexaload.paper import TABLE4 as PAPER_TABLE4
-from hexaload.parallel import map_tasks
+from hexaload.execution import resolve
 
 __all__ = [
     "CONTINUOUS_PARAMETERS",
@@ -159,6 +159,34 @@ def _score_task(args):
     return out
 
 
+def _refine_rows(space, settings, u0, side, refine_iter, on_progress=None) -> list[tuple]:
+    """One Nelder-Mead refinement from ``u0``: the rows of every rig it evaluated, in order."""
+    from scipy.optimize import minimize
+
+    rows: list[tuple] = []
+
+    def objective(u):
+        s = score_rig(space.rig(u, side), space, settings)
+        rows.append((np.clip(u, 0, 1), side, s["rms"], s["max_abs"], s["min_improvement"], s["values"].ravel(),
+                     s["rig"].leg_rigidity, "refine"))  # fmt: skip
+        if on_progress is not None:
+            on_progress(1)
+        # leaving the unit cube is penalised smoothly so the simplex comes back
+        return s["rms"] + 10.0 * float(np.sum(np.clip(u - 1, 0, None) + np.clip(-u, 0, None)))
+
+    minimize(
+        objective,
+        u0,
+        method="Nelder-Mead",
+        options={"maxfev": refine_iter, "xatol": 1e-3, "fatol": 1e-5, "initial_simplex": _simplex(u0)},
+    )
+    return rows
+
+
+def _refine_task(args) -> list[tuple]:
+    return _refine_rows(*args)
+
+
 @dataclass(frozen=True)
 class CalibrationResult:
     """Outcome of :func:`calibrate`.
@@ -187,6 +215,7 @@ def calibrate(
     refine_iter: int = 150,
     seed: int = 0,
     jobs: int = 1,
+    scheduler=None,
     settings: IndexSettings | None = None,
     on_progress: Callable[[int], None] | None = None,
 ) -> CalibrationResult:
@@ -204,11 +233,12 @@ def calibrate(
     seed : int
         Seed of the Latin hypercube (``numpy.random.default_rng(seed)``).
     jobs : int
-        Worker processes for the sampling stage.
+        Worker processes for the sampling stage and the refinements (one task each).
+    scheduler : Scheduler or str, optional
+        Where they run instead (:mod:`hexaload.execution`). The result does not depend on it.
     on_progress : callable, optional
         Called with the number of rigs evaluated.
     """
-    from scipy.optimize import minimize
     from scipy.stats import qmc
 
     if n_samples < 1:
@@ -224,27 +254,22 @@ def calibrate(
     chunk = 16
     tasks = [(space, points[i : i + chunk], settings) for i in range(0, len(points), chunk)]
     done = None if on_progress is None else (lambda t, _r: on_progress(len(t[1])))
-    scored = [s for part in map_tasks(_score_task, tasks, jobs=jobs, on_done=done) for s in part]
+    names = [f"rigs {i}-{min(i + chunk, len(points)) - 1}" for i in range(0, len(points), chunk)]
+    with resolve(scheduler, jobs) as sched:
+        scored = [s for part in sched.map(_score_task, tasks, on_done=done, names=names) for s in part]
 
-    rows = [(u, side, *s, "lhs") for (u, side), s in zip(points, scored, strict=True)]
-    order = np.argsort([r[2] for r in rows])
-    for start in order[:refine]:
-        u0, side = rows[start][0], rows[start][1]
-
-        def objective(u, side=side):
-            s = score_rig(space.rig(u, side), space, settings)
-            rows.append((np.clip(u, 0, 1), side, s["rms"], s["max_abs"], s["min_improvement"], s["values"].ravel(), s["rig"].leg_rigidity, "refine"))
-            if on_progress is not None:
-                on_progress(1)
-            # leaving the unit cube is penalised smoothly so the simplex comes back
-            return s["rms"] + 10.0 * float(np.sum(np.clip(u - 1, 0, None) + np.clip(-u, 0, None)))
-
-        minimize(
-            objective,
-            u0,
-            method="Nelder-Mead",
-            options={"maxfev": refine_iter, "xatol": 1e-3, "fatol": 1e-5, "initial_simplex": _simplex(u0)},
-        )
+        rows = [(u, side, *s, "lhs") for (u, side), s in zip(points, scored, strict=True)]
+        order = np.argsort([r[2] for r in rows])
+        starts = [(rows[k][0], rows[k][1]) for k in order[:refine]]
+        if sched.serial or len(starts) <= 1:  # in-process: progress per evaluation
+            for u0, side in starts:
+                rows += _refine_rows(space, settings, u0, side, refine_iter, on_progress)
+        else:  # the refinements are independent: one task each, rows kept in start order
+            rtasks = [(space, settings, u0, side, refine_iter) for u0, side in starts]
+            rdone = None if on_progress is None else (lambda _t, r: on_progress(len(r)))
+            rnames = [f"refinement {k + 1} ({side})" for k, (_u, side) in enumerate(starts)]
+            for part in sched.map(_refine_task, rtasks, on_done=rdone, names=rnames):
+                rows += part
 
     bounds = space.bounds()
     U = np.array([r[0] for r in rows])

@@ -154,6 +154,7 @@ def fit_study(
     folds: int = 10,
     cv_seed: int = 0,
     jobs: int = 1,
+    scheduler=None,
     drop_nan: bool = False,
     mars_params: dict[str, Any] | None = None,
     show_progress: bool = False,
@@ -168,6 +169,8 @@ def fit_study(
         MARS degree, number of CV folds, seed of the fold split, further MARS parameters.
     jobs : int
         Worker processes.
+    scheduler : Scheduler or str, optional
+        Where the fits run instead (:mod:`hexaload.execution`).
     drop_nan : bool
         Leave out rows with a NaN objective instead of refusing them.
     """
@@ -184,13 +187,13 @@ def fit_study(
     seconds = {}
     with progress("fitting MARS (CV folds + final)", len(OBJECTIVES) * (folds + 1), enabled=show_progress) as bar:
         t0 = time.perf_counter()
-        cv = cross_validate(tr.X, tr.Y, degree=degree, folds=folds, seed=cv_seed, jobs=jobs, mars_params=params,
-                            on_progress=bar.advance)  # fmt: skip
+        cv = cross_validate(tr.X, tr.Y, degree=degree, folds=folds, seed=cv_seed, jobs=jobs, scheduler=scheduler,
+                            mars_params=params, on_progress=bar.advance)  # fmt: skip
         seconds["cross_validation"] = time.perf_counter() - t0
         info = {"train": str(train), "train_rows": tr.n, "excluded_train_rows": len(tr.excluded), "mars": params}
         t0 = time.perf_counter()
-        models = fit_surrogates(tr.X, tr.Y, degree=degree, jobs=jobs, mars_params=params, info=info,
-                                on_progress=bar.advance)  # fmt: skip
+        models = fit_surrogates(tr.X, tr.Y, degree=degree, jobs=jobs, scheduler=scheduler, mars_params=params,
+                                info=info, on_progress=bar.advance)  # fmt: skip
         seconds["final_fit"] = time.perf_counter() - t0
     full = {
         o: {"gcv_full": float(m.gcv_), "rsq_full": float(m.rsq_), "grsq_full": float(m.grsq_), "terms_full": int(m.n_terms_)}
@@ -259,14 +262,15 @@ def run_fit(
     folds: int = 10,
     cv_seed: int = 0,
     jobs: int = 1,
+    scheduler=None,
     drop_nan: bool = False,
     mars_params: dict[str, Any] | None = None,
     command: str = "fit",
     show_progress: bool = False,
 ) -> FitReport:
     """:func:`fit_study`, then :func:`write_fit` into ``out`` (what ``hexaload fit`` does)."""
-    report = fit_study(train, holdout, degree=degree, folds=folds, cv_seed=cv_seed, jobs=jobs, drop_nan=drop_nan,
-                       mars_params=mars_params, show_progress=show_progress)
+    report = fit_study(train, holdout, degree=degree, folds=folds, cv_seed=cv_seed, jobs=jobs, scheduler=scheduler,
+                       drop_nan=drop_nan, mars_params=mars_params, show_progress=show_progress)
     write_fit(report, out, command=command)
     return dataclasses.replace(report, out=Path(out))
 

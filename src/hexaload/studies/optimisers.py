@@ -36,6 +36,14 @@ interrupted study resumes), and a writer, :func:`write_optimiser_study`.
 Resuming: a run whose ``done.json`` exists is not redone (its recorded settings must match,
 otherwise a ``ValueError`` names the differences); an unfinished NSGA-II run continues from
 its last checkpoint; an unfinished reference run starts again (they are not checkpointed).
+
+Runs as tasks: with a parallel scheduler (``scheduler="local:2"``, a Dask cluster; or
+``jobs=2``) each (method, seed) run is one task, computed in memory on a worker; this process
+records it in the store as it comes back (the same files as a run made here, checkpoint
+included), so the study needs no shared file system and an interrupted study keeps every run
+that came back. The problem is sent with each task; a full-model problem evaluates on the
+worker, in-process. In process (the default) the runs are made one after another, NSGA-II
+checkpointed every generation.
 """
 
 from __future__ import annotations
@@ -68,10 +76,11 @@ from hexaload.optimisation.reference import (
     run_reference,
 )
 from hexaload.optimisation.schemes import Scheme
+from hexaload.execution import resolve
 from hexaload.runs.fronts import population_columns, read_front
-from hexaload.runs.mechanism import run_scheme
+from hexaload.runs.mechanism import prepare_scheme, run_scheme
 from hexaload.runs.metadata import write_run_info
-from hexaload.runs.nsga2 import run_nsga2
+from hexaload.runs.nsga2 import NSGA2Task, compute_nsga2, prepare_nsga2, record_nsga2, run_nsga2
 from hexaload.runs.settings import normalise, problem_fingerprint
 from hexaload.runs.steps import read_step, write_step
 from hexaload.validation import check_int, check_subset, check_type
@@ -155,6 +164,17 @@ def _natural_front(F_natural: np.ndarray, cv: np.ndarray) -> np.ndarray:
     return F
 
 
+def _nsga2_record(res, seconds: float) -> dict[str, Any]:
+    feasible = bool(np.all(res.CV[res.front] <= 0)) and len(res.front) > 0
+    return {
+        "n_eval": int(res.n_eval),
+        "n_gen": int(res.generation),
+        "n_front": int(len(res.front)) if feasible else 0,
+        "feasible": feasible,
+        "seconds": seconds,
+    }
+
+
 def _run_nsga2(problem, method, seed, run_dir, pop_size, n_gen, eta, labels):
     """One NSGA-II run (in memory when ``run_dir`` is None); returns (record, natural front, cv)."""
     scheme = method.removeprefix("nsga2-")
@@ -164,33 +184,62 @@ def _run_nsga2(problem, method, seed, run_dir, pop_size, n_gen, eta, labels):
         res = NSGA2Run(problem, seed=seed, pop_size=pop_size, n_gen=n_gen, eta_c=vec, eta_m=vec, labels=labels).run()
     elif isinstance(problem, MechanismProblem):
         # the folder of `hexaload optimize`, so that compare-schemes and select can read it
-        the_scheme = Scheme(scheme, np.broadcast_to(vec, (problem.n_var,)).copy(), "compare-optimizers")
-        res = run_scheme(problem, the_scheme, run_dir, seed=seed, pop_size=pop_size, n_gen=n_gen, resume=True,
-                         show_progress=False, command="compare-optimizers")
+        res = run_scheme(problem, _scheme(problem, scheme, vec), run_dir, seed=seed, pop_size=pop_size, n_gen=n_gen,
+                         resume=True, show_progress=False, command="compare-optimizers")  # fmt: skip
     else:
-        res = run_nsga2(
-            problem,
-            run_dir,
-            seed=seed,
-            pop_size=pop_size,
-            n_gen=n_gen,
-            eta_c=vec,
-            eta_m=vec,
-            resume=True,
-            show_progress=False,
-            labels=labels,
-            command="compare-optimizers",
-            extra_config={"study": "compare-optimizers", "method": method, "scheme": scheme},
-        )
-    feasible = bool(np.all(res.CV[res.front] <= 0)) and len(res.front) > 0
-    record = {
-        "n_eval": int(res.n_eval),
-        "n_gen": int(res.generation),
-        "n_front": int(len(res.front)) if feasible else 0,
-        "feasible": feasible,
-        "seconds": time.perf_counter() - t0,
-    }
-    return record, res.front_objectives, res.CV[res.front]
+        res = run_nsga2(problem, run_dir, **_nsga2_options(method, seed, pop_size, n_gen, vec, labels), resume=True,
+                        show_progress=False)  # fmt: skip
+    return _nsga2_record(res, time.perf_counter() - t0), res.front_objectives, res.CV[res.front]
+
+
+def _scheme(problem, scheme: str, vec: np.ndarray) -> Scheme:
+    return Scheme(scheme, np.broadcast_to(vec, (problem.n_var,)).copy(), "compare-optimizers")
+
+
+def _nsga2_options(method, seed, pop_size, n_gen, vec, labels) -> dict[str, Any]:
+    """:func:`run_nsga2` settings of a generic problem's run (the folder's extra config included)."""
+    scheme = method.removeprefix("nsga2-")
+    return dict(seed=seed, pop_size=pop_size, n_gen=n_gen, eta_c=vec, eta_m=vec, labels=labels,
+                command="compare-optimizers",
+                extra_config={"study": "compare-optimizers", "method": method, "scheme": scheme})  # fmt: skip
+
+
+def _prepare_task(problem, method, seed, run_dir, pop_size, n_gen, eta, labels):
+    """The task of one run and what recording it needs (the prepared NSGA-II folder, or None)."""
+    if not method.startswith("nsga2-"):
+        return ("reference", problem, method, seed, pop_size, n_gen, labels), None
+    scheme = method.removeprefix("nsga2-")
+    vec = np.asarray(eta[scheme], dtype=float)
+    if run_dir is None:
+        options = dict(seed=seed, pop_size=pop_size, n_gen=n_gen, eta_c=vec, eta_m=vec, labels=labels)
+        return ("nsga2", NSGA2Task(problem, options)), None
+    if isinstance(problem, MechanismProblem):
+        prepared = prepare_scheme(problem, _scheme(problem, scheme, vec), run_dir, seed=seed, pop_size=pop_size,
+                                  n_gen=n_gen, resume=True, command="compare-optimizers")  # fmt: skip
+    else:
+        prepared = prepare_nsga2(problem, run_dir, **_nsga2_options(method, seed, pop_size, n_gen, vec, labels),
+                                 resume=True)  # fmt: skip
+    return ("nsga2", prepared.task), prepared
+
+
+def _compute_run(task):
+    """A worker's task: one run in memory (NSGA-II: every generation's report; reference: the run)."""
+    if task[0] == "nsga2":
+        return compute_nsga2(task[1])
+    _, problem, method, seed, pop_size, n_gen, labels = task
+    return run_reference(problem, method, seed=seed, pop_size=pop_size, n_gen=n_gen, labels=labels)
+
+
+def _record_run(method, run_dir, prepared, outcome, cfg):
+    """Record a run computed on a worker (in ``run_dir`` unless None); (record, natural front, cv)."""
+    if method.startswith("nsga2-"):
+        res = outcome.result if prepared is None else record_nsga2(prepared, outcome)
+        return _nsga2_record(res, outcome.seconds), res.front_objectives, res.CV[res.front]
+    run = outcome
+    if run_dir is not None:
+        _clear_reference_run(run_dir)
+        _write_reference_run(run_dir, run, cfg)
+    return _reference_record(run), run.front_objectives, run.front_CV
 
 
 def _write_reference_run(run_dir: Path, run: OptimiserRun, cfg: dict) -> None:
@@ -218,14 +267,17 @@ def _run_one(problem, method, seed, run_dir, pop_size, n_gen, eta, labels, cfg):
     run = run_reference(problem, method, seed=seed, pop_size=pop_size, n_gen=n_gen, labels=labels)
     if run_dir is not None:
         _write_reference_run(run_dir, run, cfg)
-    record = {
+    return _reference_record(run), run.front_objectives, run.front_CV
+
+
+def _reference_record(run: OptimiserRun) -> dict[str, Any]:
+    return {
         "n_eval": run.n_eval,
         "n_gen": run.n_gen,
         "n_front": int(len(run.front_F)) if run.feasible else 0,
         "feasible": run.feasible,
         "seconds": run.seconds,
     }
-    return record, run.front_objectives, run.front_CV
 
 
 # ---------------------------------------------------------------------------------------------
@@ -319,6 +371,8 @@ def compare_optimisers(
     store: str | Path | None = None,
     show_progress: bool = True,
     on_run: Callable[[str, int, dict[str, Any]], None] | None = None,
+    scheduler=None,
+    jobs: int = 1,
 ) -> OptimiserStudy:
     """Run every method over the same seeds and budget and score the runs (Table 3).
 
@@ -343,6 +397,11 @@ def compare_optimisers(
         Progress bar over the runs (stderr, terminals only).
     on_run : callable, optional
         ``on_run(method, seed, record)`` after each run made by this call.
+    scheduler : Scheduler or str, optional
+        Where the runs are made, one task per run (:mod:`hexaload.execution`); the study's
+        result does not depend on it.
+    jobs : int
+        Worker processes instead (``scheduler="local:<jobs>"``).
 
     Returns
     -------
@@ -363,11 +422,11 @@ def compare_optimisers(
     if store is not None:
         store.mkdir(parents=True, exist_ok=True)
 
-    jobs = [(m, s) for m in methods for s in seeds]
+    work = [(m, s) for m in methods for s in seeds]
     records: dict[tuple[str, int], dict[str, Any]] = {}
     fronts: dict[tuple[str, int], np.ndarray] = {}
     pending = []
-    for m, s in jobs:
+    for m, s in work:
         cfg = _run_config(m, s, pop_size, n_gen, eta, fp)
         rd = None if store is None else run_dir_for(store, m, s)
         done = None if rd is None else read_step(rd / DONE_FILE, cfg, kind=DONE_FORMAT, what="run",
@@ -378,23 +437,48 @@ def compare_optimisers(
             fronts[(m, s)] = _natural_front(table.objectives, table.cv)
         else:
             pending.append((m, s, rd, cfg))
-    skipped = [k for k in jobs if k in records]
+    skipped = [k for k in work if k in records]
 
     ran = []
-    with progress("compare-optimizers", total=len(jobs), enabled=show_progress, completed=len(skipped)) as bar:
-        for m, s, rd, cfg in pending:
-            bar.update(description=f"compare-optimizers {m} seed {s}")
-            if rd is not None:
-                rd.mkdir(parents=True, exist_ok=True)
-            result, front_nat, front_cv = _run_one(problem, m, s, rd, pop_size, n_gen, eta, labels, cfg)
-            if rd is not None:
-                write_step(rd / DONE_FILE, cfg, {"result": result}, kind=DONE_FORMAT)
-            records[(m, s)] = result
-            fronts[(m, s)] = _natural_front(np.asarray(front_nat, dtype=float), np.asarray(front_cv, dtype=float))
-            ran.append((m, s))
-            bar.advance(1)
-            if on_run is not None:
-                on_run(m, s, result)
+
+    def keep(m, s, rd, cfg, result, front_nat, front_cv) -> None:
+        if rd is not None:
+            write_step(rd / DONE_FILE, cfg, {"result": result}, kind=DONE_FORMAT)
+        records[(m, s)] = result
+        fronts[(m, s)] = _natural_front(np.asarray(front_nat, dtype=float), np.asarray(front_cv, dtype=float))
+        ran.append((m, s))
+        if on_run is not None:
+            on_run(m, s, result)
+
+    with resolve(scheduler, jobs) as sched, progress(
+        "compare-optimizers", total=len(work), enabled=show_progress, completed=len(skipped)
+    ) as bar:
+        if sched.serial or (len(pending) <= 1 and not sched.is_dask):
+            for m, s, rd, cfg in pending:
+                bar.update(description=f"compare-optimizers {m} seed {s}")
+                if rd is not None:
+                    rd.mkdir(parents=True, exist_ok=True)
+                keep(m, s, rd, cfg, *_run_one(problem, m, s, rd, pop_size, n_gen, eta, labels, cfg))
+                bar.advance(1)
+        else:
+            tasks, preps = [], []
+            for m, s, rd, cfg in pending:
+                if rd is not None:
+                    rd.mkdir(parents=True, exist_ok=True)
+                task, prepared = _prepare_task(problem, m, s, rd, pop_size, n_gen, eta, labels)
+                tasks.append(task)
+                preps.append((m, s, rd, cfg, prepared))
+            slot = {id(task): k for k, task in enumerate(tasks)}
+            bar.update(description=f"compare-optimizers ({sched.workers} at once)")
+
+            def arrived(task, outcome) -> None:
+                m, s, rd, cfg, prepared = preps[slot[id(task)]]
+                keep(m, s, rd, cfg, *_record_run(m, rd, prepared, outcome, cfg))
+                bar.advance(1)
+
+            sched.map(_compute_run, tasks, on_done=arrived, ordered=False,
+                      names=[f"{m} seed {s}" for m, s, *_ in pending])  # fmt: skip
+        ran.sort(key=work.index)  # study order, whatever order the runs came back in
 
     return _score(store, labels, methods, seeds, records, fronts, pop_size, n_gen, eta, fp, ran, skipped)
 
@@ -520,12 +604,14 @@ def run_optimiser_study(
     description: Mapping[str, Any] | None = None,
     on_run: Callable[[str, int, dict[str, Any]], None] | None = None,
     figure: bool = True,
+    scheduler=None,
+    jobs: int = 1,
 ) -> OptimiserStudy:
     """:func:`compare_optimisers` with its runs kept in ``out_dir``, then
     :func:`write_optimiser_study` into the same folder (what ``hexaload compare-optimizers`` does)."""
     study = compare_optimisers(
         problem, eta=eta, seeds=seeds, pop_size=pop_size, n_gen=n_gen, methods=methods, store=out_dir,
-        show_progress=show_progress, on_run=on_run,
+        show_progress=show_progress, on_run=on_run, scheduler=scheduler, jobs=jobs,
     )
     write_optimiser_study(study, out_dir, description=description, figure=figure)
     return study

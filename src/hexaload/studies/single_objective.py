@@ -14,6 +14,8 @@ selection; leaving it out only makes the best-so-far defined from the first gene
 The study is a compute step, :func:`single_objective_study` (in memory, or with every run kept
 in a run store so that an interrupted study resumes), and a writer,
 :func:`write_single_objective_study`; :func:`run_single_objective_study` does both into one folder.
+With a parallel scheduler (:mod:`hexaload.execution`) each (task, variant, seed) run is one
+task computed on a worker; this process records each as it comes back.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pymoo.core.problem import Problem
 
+from hexaload.execution import resolve
 from hexaload.io import atomic_write_text, progress, table_to_markdown, write_csv
 from hexaload.optimisation.ga import (
     SA_SBX_ALPHA,
@@ -132,6 +135,19 @@ def _task_settings(settings: Mapping[str, tuple[int, int]] | None, tasks) -> dic
     return {t: out[t] for t in tasks}
 
 
+def _run_task(args) -> dict[str, Any]:
+    """One GA run in memory (a worker's task); the record of the run."""
+    subproblem, seed, pop, gen, variant, eta = args
+    res = run_ga(subproblem, seed=seed, pop_size=pop, n_gen=gen, variant=variant, eta=eta)
+    return {
+        "best": [None if not math.isfinite(x) else float(x) for x in res.best],
+        "n_eval": res.n_eval.tolist(),
+        "best_x": res.best_x.tolist(),
+        "best_cv": res.best_cv,
+        "mean_eta": res.mean_eta.tolist(),
+    }
+
+
 def single_objective_study(
     problem: Problem,
     *,
@@ -142,6 +158,8 @@ def single_objective_study(
     settings: Mapping[str, tuple[int, int]] | None = None,
     store: str | Path | None = None,
     show_progress: bool = True,
+    scheduler=None,
+    jobs: int = 1,
 ) -> SingleObjectiveStudy:
     """Run every (task, variant, seed) of the single-objective study.
 
@@ -164,6 +182,11 @@ def single_objective_study(
         Keep one record per finished run in ``STORE/runs/<task>/<variant>/seed_<s>.json`` and
         reuse those whose settings match; None runs everything in memory.
     show_progress : bool
+    scheduler : Scheduler or str, optional
+        Where the runs are made, one task per run (:mod:`hexaload.execution`); the result does
+        not depend on it.
+    jobs : int
+        Worker processes instead (``scheduler="local:<jobs>"``).
     """
     check_type(problem, "problem", Problem, "a pymoo Problem")
     tasks = check_subset(tasks, "tasks", TASKS)
@@ -185,10 +208,10 @@ def single_objective_study(
         j = objective_index(labels, t)
         subproblems[t] = SingleObjectiveProblem(problem, j, constrained=(t != "wsi"))
 
-    jobs = [(t, v, s) for t in tasks for v in variants for s in seeds]
+    work = [(t, v, s) for t in tasks for v in variants for s in seeds]
     results: dict[tuple[str, str, int], dict[str, Any]] = {}
     pending = []
-    for t, v, s in jobs:
+    for t, v, s in work:
         pop, gen = per_task[t]
         cfg = normalise({
             "task": t, "variant": v, "seed": int(s), "pop_size": pop, "n_gen": gen,
@@ -203,27 +226,42 @@ def single_objective_study(
             results[(t, v, s)] = done
         else:
             pending.append((t, v, s, cfg, path))
-    skipped = [k for k in jobs if k in results]
+    skipped = [k for k in work if k in results]
     ran = []
-    with progress("single-objective", total=len(jobs), enabled=show_progress, completed=len(skipped)) as bar:
-        for t, v, s, cfg, path in pending:
-            bar.update(description=f"single-objective {t} {v} seed {s}")
-            pop, gen = per_task[t]
-            res = run_ga(subproblems[t], seed=int(s), pop_size=pop, n_gen=gen, variant=v,
-                         eta=np.asarray(eta[t], dtype=float) if v == "weighted" else 20.0)
-            result = {
-                "best": [None if not math.isfinite(x) else float(x) for x in res.best],
-                "n_eval": res.n_eval.tolist(),
-                "best_x": res.best_x.tolist(),
-                "best_cv": res.best_cv,
-                "mean_eta": res.mean_eta.tolist(),
-            }
-            if path is not None:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                write_step(path, cfg, result, kind=RUN_FORMAT)
-            results[(t, v, s)] = result
-            ran.append((t, v, s))
-            bar.advance(1)
+
+    def task_of(t, v, s):
+        pop, gen = per_task[t]
+        return (subproblems[t], int(s), pop, gen, v, np.asarray(eta[t], dtype=float) if v == "weighted" else 20.0)
+
+    def keep(key, cfg, path, result) -> None:
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_step(path, cfg, result, kind=RUN_FORMAT)
+        results[key] = result
+        ran.append(key)
+
+    with resolve(scheduler, jobs) as sched, progress(
+        "single-objective", total=len(work), enabled=show_progress, completed=len(skipped)
+    ) as bar:
+        if sched.serial or (len(pending) <= 1 and not sched.is_dask):
+            for t, v, s, cfg, path in pending:
+                bar.update(description=f"single-objective {t} {v} seed {s}")
+                keep((t, v, s), cfg, path, _run_task(task_of(t, v, s)))
+                bar.advance(1)
+        else:
+            run_tasks = [task_of(t, v, s) for t, v, s, _cfg, _path in pending]
+            slot = {id(task): k for k, task in enumerate(run_tasks)}
+            bar.update(description=f"single-objective ({sched.workers} at once)")
+
+            def arrived(task, result) -> None:
+                t, v, s, cfg, path = pending[slot[id(task)]]
+                keep((t, v, s), cfg, path, result)
+                bar.advance(1)
+
+            sched.map(_run_task, run_tasks, on_done=arrived, ordered=False,
+                      names=[f"{t} {v} seed {s}" for t, v, s, *_ in pending])  # fmt: skip
+        # the records in study order, whatever order the runs came back in
+        ran.sort(key=work.index)
 
     histories: dict[str, dict[str, np.ndarray]] = {}
     evaluations: dict[str, dict[str, np.ndarray]] = {}
@@ -318,11 +356,13 @@ def run_single_objective_study(
     n_bars: int = 8,
     description: Mapping[str, Any] | None = None,
     figure: bool = True,
+    scheduler=None,
+    jobs: int = 1,
 ) -> SingleObjectiveStudy:
     """:func:`single_objective_study` with its runs kept in ``out_dir``, then
     :func:`write_single_objective_study` into the same folder (``hexaload single-objective``)."""
     study = single_objective_study(problem, eta=eta, seeds=seeds, tasks=tasks, variants=variants, settings=settings,
-                                   store=out_dir, show_progress=show_progress)
+                                   store=out_dir, show_progress=show_progress, scheduler=scheduler, jobs=jobs)
     write_single_objective_study(study, out_dir, description=description, figure=figure, n_bars=n_bars)
     return study
 

@@ -21,10 +21,9 @@ import numpy as np
 from hexaload.model.design import Design, Rig
 from hexaload.model.geometry import mechanism
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
-from hexaload.parallel import map_tasks
+from hexaload.execution import map_tasks
 
-__all__ = [
-    "write_tolerance","ToleranceResult", "perturbed_mechanism", "tolerance_study"]
+__all__ = ["ToleranceResult", "perturbed_mechanism", "tolerance_study", "write_tolerance"]
 
 
 def perturbed_mechanism(design: Design, rig: Rig, base_errors, platform_errors):
@@ -111,6 +110,7 @@ def tolerance_study(
     n_samples: int = 200,
     seed: int = 0,
     jobs: int = 1,
+    scheduler=None,
     settings: IndexSettings | None = None,
     on_progress: Callable[[int], None] | None = None,
 ) -> ToleranceResult:
@@ -123,7 +123,12 @@ def tolerance_study(
     n_samples : int
         Number of perturbed rigs.
     seed : int
-        Seed of ``numpy.random.default_rng``.
+        Seed of ``numpy.random.default_rng``. Every error is drawn here, before the tasks, so
+        the samples do not depend on the chunks nor on where they are evaluated.
+    jobs : int
+        Worker processes (1: in this process).
+    scheduler : Scheduler or str, optional
+        Where the chunks of 16 samples run instead (:mod:`hexaload.execution`).
     """
     if not (np.isfinite(sigma_joint_mm) and sigma_joint_mm >= 0):
         raise ValueError(f"sigma_joint_mm must be finite and >= 0 mm, got {sigma_joint_mm}")
@@ -137,7 +142,8 @@ def tolerance_study(
     chunk = 16
     tasks = [(design, rig, settings, eb[i : i + chunk], ep[i : i + chunk]) for i in range(0, n_samples, chunk)]
     done = None if on_progress is None else (lambda t, _r: on_progress(t[3].shape[0]))
-    res = np.concatenate(map_tasks(_task, tasks, jobs=jobs, on_done=done), axis=0)
+    names = [f"samples {i}-{min(i + chunk, n_samples) - 1}" for i in range(0, n_samples, chunk)]
+    res = np.concatenate(map_tasks(_task, tasks, jobs=jobs, scheduler=scheduler, on_done=done, names=names), axis=0)
     nom = compute_indices(design, rig, settings)
     nominal = {"wsi_deg": float(nom.wsi_deg), "gsi_kn_per_um": float(nom.gsi_kn_per_um), "gli": float(nom.gli)}
     return ToleranceResult(

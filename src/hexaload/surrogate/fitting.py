@@ -191,11 +191,13 @@ def cross_validate(
     folds: int = 10,
     seed: int = 0,
     jobs: int = 1,
+    scheduler=None,
     mars_params: dict[str, Any] | None = None,
     on_progress: Callable[[int], None] | None = None,
 ) -> CVResult:
-    """k-fold cross-validation of a MARS per objective column of ``Y`` (see the module docstring)."""
-    from hexaload.parallel import map_tasks
+    """k-fold cross-validation of a MARS per objective column of ``Y`` (see the module docstring);
+    the fits run in ``jobs`` processes or on ``scheduler`` (:mod:`hexaload.execution`)."""
+    from hexaload.execution import map_tasks
 
     X = np.asarray(X, dtype=float)
     Y = np.asarray(Y, dtype=float).reshape(X.shape[0], -1)
@@ -211,7 +213,7 @@ def cross_validate(
             tasks.append((X[train], Y[train, j], params, X[test]))
             keys.append((j, k))
     done = None if on_progress is None else (lambda _t, _r: on_progress(1))
-    results = map_tasks(_fit_task, tasks, jobs=jobs, on_done=done)
+    results = map_tasks(_fit_task, tasks, jobs=jobs, scheduler=scheduler, on_done=done)
     pred = np.empty_like(Y)
     rows = []
     gcvs: dict[int, list[float]] = {j: [] for j in range(Y.shape[1])}
@@ -248,12 +250,14 @@ def fit_surrogates(
     *,
     degree: int = 2,
     jobs: int = 1,
+    scheduler=None,
     mars_params: dict[str, Any] | None = None,
     info: dict[str, Any] | None = None,
     on_progress: Callable[[int], None] | None = None,
 ) -> SurrogateSet:
-    """One MARS per objective on all rows of ``X``, ``Y`` (shape (n, 3), :data:`OBJECTIVES` order)."""
-    from hexaload.parallel import map_tasks
+    """One MARS per objective on all rows of ``X``, ``Y`` (shape (n, 3), :data:`OBJECTIVES` order);
+    the fits run in ``jobs`` processes or on ``scheduler`` (:mod:`hexaload.execution`)."""
+    from hexaload.execution import map_tasks
 
     X = np.asarray(X, dtype=float)
     Y = np.asarray(Y, dtype=float)
@@ -262,7 +266,7 @@ def fit_surrogates(
     params = mars_parameters(degree, mars_params)
     tasks = [(X, Y[:, j], params, None) for j in range(len(OBJECTIVES))]
     done = None if on_progress is None else (lambda _t, _r: on_progress(1))
-    results = map_tasks(_fit_task, tasks, jobs=jobs, on_done=done)
+    results = map_tasks(_fit_task, tasks, jobs=jobs, scheduler=scheduler, on_done=done)
     return SurrogateSet({o: m for o, (m, _) in zip(OBJECTIVES, results, strict=True)}, info=dict(info or {}))
 
 

@@ -1,0 +1,232 @@
+"""``local:N``: a warm pool of N worker processes on this machine.
+
+Each worker is its own single-process :class:`concurrent.futures.ProcessPoolExecutor` (a
+*slot*); the pool hands the next task to whichever slot is free, one task at a time. So a worker
+that dies (killed, out of memory, a crash in a C extension) loses only the task it was running:
+its slot is started again and that task is retried (up to ``retries`` times, then
+:class:`~hexaload.execution.scheduler.TaskFailed` names it); the other workers go on. The
+workers stay up between calls (a warm pool: a whole run or study starts each worker once) until
+the pool is closed.
+
+Start method: ``forkserver`` on Linux (a clean server process forks the workers: they inherit
+neither the parent's threads nor its open files, so a lock the parent holds is never held by a
+worker), ``spawn`` elsewhere (macOS, Windows); ``HEXALOAD_START_METHOD`` or ``start_method=``
+chooses another. The fork server preloads NumPy and the model, so a worker starts in tens of
+milliseconds.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import sys
+import threading
+import warnings
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+from hexaload.execution.spec import SchedulerError
+from hexaload.execution.worker import setup_worker
+
+__all__ = ["DEFAULT_RETRIES", "LocalPool", "available_cpus", "default_start_method"]
+
+#: How often a task whose worker died is run again before the map fails.
+DEFAULT_RETRIES = 2
+#: Modules the fork server imports once, so that forked workers start warm.
+FORKSERVER_PRELOAD = ("hexaload.execution.worker", "numpy", "hexaload.model.evaluate")
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the platform has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # macOS, Windows
+        return max(1, os.cpu_count() or 1)
+
+
+def default_start_method() -> str:
+    """``HEXALOAD_START_METHOD`` if set, else ``forkserver`` on Linux and ``spawn`` elsewhere."""
+    env = os.environ.get("HEXALOAD_START_METHOD")
+    if env:
+        return env
+    return "forkserver" if sys.platform.startswith("linux") else "spawn"
+
+
+def _context(start_method: str):
+    methods = multiprocessing.get_all_start_methods()
+    if start_method not in methods:
+        raise SchedulerError(
+            "scheduler", f"start method must be one of {', '.join(methods)} on this platform, got {start_method!r}"
+        )
+    ctx = multiprocessing.get_context(start_method)
+    if start_method == "forkserver":
+        ctx.set_forkserver_preload(list(FORKSERVER_PRELOAD))
+    return ctx
+
+
+def _init_worker(owner: int, pdeathsig: bool) -> None:
+    setup_worker(owner, die_with_parent=True, pdeathsig=pdeathsig)
+
+
+class _Slot:
+    """One worker process: a single-process executor, started on first use."""
+
+    def __init__(self, ctx, owner: int) -> None:
+        self._ctx = ctx
+        self._owner = owner
+        self.executor: ProcessPoolExecutor | None = None
+
+    def submit(self, fn, task) -> Future:
+        if self.executor is None:
+            # PDEATHSIG follows the thread that forks the worker: the fork server's main thread,
+            # or (spawn, fork) this thread, which must then live as long as the pool
+            pdeathsig = self._ctx.get_start_method() == "forkserver" or threading.current_thread() is threading.main_thread()
+            self.executor = ProcessPoolExecutor(
+                max_workers=1, mp_context=self._ctx, initializer=_init_worker, initargs=(self._owner, pdeathsig)
+            )
+        return self.executor.submit(fn, task)
+
+    def pids(self) -> list[int]:
+        procs = getattr(self.executor, "_processes", None) or {}
+        return [p.pid for p in list(procs.values()) if p.pid is not None and p.is_alive()]
+
+    def exitcodes(self) -> list[int | None]:
+        procs = getattr(self.executor, "_processes", None) or {}
+        return [p.exitcode for p in list(procs.values())]
+
+    def kill(self) -> None:
+        """End the worker at once (an interrupt, or a broken slot)."""
+        ex, self.executor = self.executor, None
+        if ex is None:
+            return
+        procs = list((getattr(ex, "_processes", None) or {}).values())
+        for p in procs:
+            with contextlib.suppress(Exception):
+                p.kill()
+        with contextlib.suppress(Exception):
+            ex.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            with contextlib.suppress(Exception):
+                p.join(5)
+
+    def close(self) -> None:
+        ex, self.executor = self.executor, None
+        if ex is not None:
+            ex.shutdown(wait=True, cancel_futures=True)
+
+
+class LocalPool:
+    """A warm pool of worker processes (see the module docstring).
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes wanted; more than the CPUs available warns and is capped at them.
+    start_method : str, optional
+        ``forkserver``, ``spawn`` or ``fork`` (default :func:`default_start_method`).
+    retries : int
+        Runs of a task whose worker died, after the first, before giving up.
+    """
+
+    def __init__(self, workers: int, *, start_method: str | None = None, retries: int = DEFAULT_RETRIES) -> None:
+        cpus = available_cpus()
+        if workers > cpus:
+            warnings.warn(
+                f"scheduler local:{workers} asks for more workers than the {cpus} CPUs available; using {cpus}",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        self.requested = workers
+        self.workers = max(1, min(workers, cpus))
+        self.start_method = start_method or default_start_method()
+        self.retries = int(retries)
+        self._ctx = _context(self.start_method)
+        self._slots = [_Slot(self._ctx, os.getpid()) for _ in range(self.workers)]
+        self._closed = False
+
+    # ------------------------------------------------------------------ information
+    def worker_pids(self) -> list[int]:
+        """Process ids of the running workers."""
+        return [pid for s in self._slots for pid in s.pids()]
+
+    # ------------------------------------------------------------------ mapping
+    def map(
+        self,
+        fn: Callable[[Any], Any],
+        tasks: Sequence[Any],
+        *,
+        names: Sequence[str],
+        on_result: Callable[[int, Any], None],
+    ) -> None:
+        """Run ``fn`` on every task; ``on_result(index, result)`` in completion order.
+
+        An exception of a task (or of ``on_result``) ends the other workers' tasks and is raised.
+        """
+        from hexaload.execution.scheduler import TaskFailed
+
+        if self._closed:
+            raise RuntimeError("the pool is closed")
+        n = len(tasks)
+        queue = list(range(n))
+        queue.reverse()  # pop() takes the first task
+        attempts = [0] * n
+        slots = self._slots[: max(1, min(self.workers, n))]
+        running: dict[Future, tuple[int, _Slot]] = {}
+        free = list(reversed(slots))
+        try:
+            while queue or running:
+                while queue and free:
+                    slot = free.pop()
+                    i = queue.pop()
+                    running[slot.submit(fn, tasks[i])] = (i, slot)
+                done, _ = wait(list(running), return_when=FIRST_COMPLETED)
+                for fut in sorted(done, key=lambda f: running[f][0]):
+                    i, slot = running.pop(fut)
+                    exc = fut.exception()
+                    if isinstance(exc, BrokenProcessPool):
+                        codes = [c for c in slot.exitcodes() if c is not None]
+                        slot.kill()
+                        attempts[i] += 1
+                        if attempts[i] > self.retries:
+                            how = f" (exit code {codes[0]})" if codes else ""
+                            hint = ""
+                            if self.start_method != "fork" and codes and codes[0] == 1:
+                                hint = (
+                                    f"; if the worker failed while starting: the {self.start_method} start method "
+                                    "imports the main module in every worker, so a script must guard its main code "
+                                    "with `if __name__ == \"__main__\":`"
+                                )
+                            raise TaskFailed(
+                                f"task {names[i]!r}: its worker process died{how} {attempts[i]} times; "
+                                f"the tasks finished before it are kept{hint}"
+                            ) from exc
+                        queue.append(i)
+                        free.append(slot)
+                        continue
+                    if exc is not None:
+                        with contextlib.suppress(Exception):
+                            exc.add_note(f"(in hexaload task {names[i]!r})")
+                        raise exc
+                    free.append(slot)
+                    on_result(i, fut.result())
+        except BaseException:
+            # a failed task, a failing callback or an interrupt: end the busy workers at once
+            for _fut, (_i, slot) in running.items():
+                slot.kill()
+            raise
+
+    def close(self) -> None:
+        """Stop the workers (they are idle between maps)."""
+        self._closed = True
+        for s in self._slots:
+            with contextlib.suppress(Exception):
+                s.close()
+
+    def kill(self) -> None:
+        """End every worker at once."""
+        self._closed = True
+        for s in self._slots:
+            s.kill()

@@ -1,0 +1,221 @@
+"""What every worker process does before its first task, and the wrapper around each task.
+
+A worker (a process of a ``local:N`` pool or a Dask worker)
+
+* limits BLAS and OpenMP to one thread (:mod:`threadpoolctl`): the hot paths are many small
+  matrix operations, and a worker is one of several on the machine;
+* marks itself as a worker (:func:`in_worker`), so a task that would map further tasks runs them
+  in-process: workers never start pools of their own;
+* keeps large temporaries (glibc ``mallopt``): the index search allocates and frees arrays of a
+  few MiB per design batch; glibc's defaults return them to the kernel on every ``free`` (an
+  ``mmap``/``munmap`` pair and fresh page faults each call). The worker raises the mmap and
+  trim thresholds (:data:`MALLOC_MMAP_THRESHOLD`, :data:`MALLOC_TRIM_THRESHOLD`) so freed memory
+  stays in the heap for the next batch;
+* ignores Ctrl-C (SIGINT goes to the whole foreground process group; the parent handles it and
+  ends the workers);
+* dies with its parent (:func:`watch_parent`).
+
+Dying with the parent, per platform: on Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` makes the
+kernel kill the worker the moment its parent dies, however it died (SIGKILL included). On every
+platform a daemon thread also watches the parent: on POSIX it polls every
+:data:`PARENT_POLL_SECONDS` whether the worker has been re-parented or the process that
+started the pool is gone (macOS has no PDEATHSIG, so there a worker outlives a killed parent
+by at most that interval); on Windows it waits on the parent's process handle, which
+multiprocessing opens for every spawned child.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+import threading
+import time
+from typing import Any
+
+__all__ = [
+    "MALLOC_MMAP_THRESHOLD",
+    "MALLOC_TRIM_THRESHOLD",
+    "PARENT_POLL_SECONDS",
+    "VersionMismatch",
+    "in_worker",
+    "package_versions",
+    "run_task",
+    "setup_worker",
+    "watch_parent",
+]
+
+#: Allocations at least this large come from ``mmap`` (glibc default: 128 KiB, adapting up to 32 MiB).
+MALLOC_MMAP_THRESHOLD = 64 * 1024 * 1024
+#: Free memory at the top of the heap above this is returned to the kernel (glibc default: 128 KiB).
+MALLOC_TRIM_THRESHOLD = 256 * 1024 * 1024
+#: How often the parent watch looks at the parent (POSIX), seconds.
+PARENT_POLL_SECONDS = 0.5
+
+#: The packages whose versions must match between the client and the workers.
+VERSION_PACKAGES = ("hexaload", "numpy", "scipy", "pymoo")
+
+_STATE: dict[str, Any] = {"worker": False, "setup": False}
+
+
+def in_worker() -> bool:
+    """True inside a hexaload worker process (a task there maps its own tasks in-process)."""
+    return bool(_STATE["worker"])
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of :data:`VERSION_PACKAGES` and Python in this process."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"python": ".".join(map(str, sys.version_info[:3]))}
+    for name in VERSION_PACKAGES:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:  # pragma: no cover - a broken install
+            out[name] = "missing"
+    return out
+
+
+class VersionMismatch(RuntimeError):
+    """A worker runs other versions of the packages than the client that sent it a task."""
+
+
+def _limit_threads() -> None:
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS"):
+        os.environ[var] = "1"
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
+
+
+def _keep_heap() -> bool:
+    """glibc: raise the mmap and trim thresholds (see the module docstring). False elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # musl or no libc symbol: leave the allocator alone
+        return False
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    ok = mallopt(M_MMAP_THRESHOLD, MALLOC_MMAP_THRESHOLD) == 1
+    ok = mallopt(M_TRIM_THRESHOLD, MALLOC_TRIM_THRESHOLD) == 1 and ok
+    return ok
+
+
+def _set_pdeathsig() -> bool:
+    """Linux: SIGKILL this process when its parent dies. False where unavailable."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        return libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, another user's
+        return True
+    return True
+
+
+def watch_parent(owner_pid: int | None = None, *, poll: float = PARENT_POLL_SECONDS, pdeathsig: bool = True) -> None:
+    """Make this process die with its parent (see the module docstring).
+
+    Parameters
+    ----------
+    owner_pid : int, optional
+        The process that started the pool (with the forkserver start method the direct parent
+        is the fork server; the owner is the process the pool belongs to). Default: the parent.
+    poll : float
+        Seconds between two looks at the parent (POSIX).
+    pdeathsig : bool
+        Also ask Linux for ``PR_SET_PDEATHSIG`` (the signal follows the death of the parent
+        *thread* that started this process, so only for pools whose workers are started by a
+        thread that lives as long as the pool: the fork server, the pool's owner thread).
+    """
+    parent = os.getppid()
+    owner = parent if owner_pid is None else int(owner_pid)
+    if pdeathsig:
+        _set_pdeathsig()
+    if os.name == "nt":  # pragma: no cover - Windows
+        import multiprocessing
+        from multiprocessing.connection import wait
+
+        proc = multiprocessing.parent_process()
+        if proc is None or proc.sentinel is None:
+            return
+
+        def _wait_nt() -> None:
+            wait([proc.sentinel])
+            os._exit(1)
+
+        threading.Thread(target=_wait_nt, name="hexaload-parent-watch", daemon=True).start()
+        return
+    if os.getppid() != parent or not _pid_alive(owner):  # the parent died before the watch was set
+        os._exit(1)
+
+    def _poll() -> None:
+        while True:
+            time.sleep(poll)
+            if os.getppid() != parent or not _pid_alive(owner):
+                os._exit(1)
+
+    threading.Thread(target=_poll, name="hexaload-parent-watch", daemon=True).start()
+
+
+def setup_worker(owner_pid: int | None = None, *, die_with_parent: bool = True, pdeathsig: bool = True) -> None:
+    """Prepare this process to run hexaload tasks (idempotent; see the module docstring).
+
+    Parameters
+    ----------
+    owner_pid : int, optional
+        See :func:`watch_parent`.
+    die_with_parent : bool
+        Watch the parent (local pools and LocalCluster workers; not the workers of an existing
+        cluster, whose lifetime their own ``dask worker`` process manages).
+    pdeathsig : bool
+        See :func:`watch_parent`.
+    """
+    _STATE["worker"] = True
+    if _STATE["setup"]:
+        return
+    _STATE["setup"] = True
+    with contextlib.suppress(ValueError, OSError):  # not the main thread (a Dask worker thread)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _limit_threads()
+    _keep_heap()
+    if die_with_parent:
+        watch_parent(owner_pid, pdeathsig=pdeathsig)
+
+
+def run_task(fn, task, versions: dict[str, str] | None = None):
+    """``fn(task)`` on a worker: after checking the worker's versions against the client's.
+
+    Raises
+    ------
+    VersionMismatch
+        ``versions`` (the client's) differ from this worker's.
+    """
+    if versions is not None:
+        mine = package_versions()
+        diff = {k: (v, mine.get(k)) for k, v in versions.items() if mine.get(k) != v}
+        if diff:
+            detail = ", ".join(f"{k} {theirs} here, {ours} on the client" for k, (ours, theirs) in diff.items())
+            raise VersionMismatch(
+                f"worker pid {os.getpid()} runs other package versions than the client ({detail}); "
+                "install the same versions of hexaload and its dependencies on the workers"
+            )
+    setup_worker(die_with_parent=False)
+    return fn(task)
