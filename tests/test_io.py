@@ -17,7 +17,7 @@ from hexaload.io import (
     table_to_markdown,
     write_csv,
 )
-from hexaload.parallel import map_tasks
+from hexaload.execution import map_tasks
 from hexaload.runs.metadata import read_run_info, write_run_info, write_sidecar_info
 
 

@@ -6,7 +6,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -22,6 +31,9 @@ def register(app: typer.Typer) -> None:
         refine_iter: int = typer.Option(150, "--refine-iter", min=1, help="Evaluations per refinement."),
         seed: int = typer.Option(0, "--seed", help="Seed of the Latin hypercube."),
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Find the rig whose indices of baseline and paper-optimum come closest to Table 4.
@@ -48,9 +60,11 @@ def register(app: typer.Typer) -> None:
 
         space = CalibrationSpace()
         total = samples * len(space.loading_sides) + refine * refine_iter
-        with progress("calibrating rig", total, enabled=not quiet) as bar:
+        with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched, progress(
+            "calibrating rig", total, enabled=not quiet
+        ) as bar:
             result = calibrate(
-                space, n_samples=samples, refine=refine, refine_iter=refine_iter, seed=seed, jobs=jobs,
+                space, n_samples=samples, refine=refine, refine_iter=refine_iter, seed=seed, scheduler=sched,
                 on_progress=bar.advance,
             )
         settings = {"samples": samples, "refine": refine, "refine_iter": refine_iter, "jobs": jobs}

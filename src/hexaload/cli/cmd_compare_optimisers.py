@@ -7,7 +7,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -33,6 +42,9 @@ def register(app: typer.Typer) -> None:
         ),
         rig: Path | None = RIG_OPTION,
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         wsi_min: float = typer.Option(25.0, "--wsi-min", help="Constraint WSI >= this, deg."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
@@ -45,8 +57,11 @@ def register(app: typer.Typer) -> None:
         from hexaload.studies.optimisers import METHODS, run_optimiser_study
 
         chosen = METHODS if methods is None else tuple(m.strip() for m in methods.split(",") if m.strip())
+        sched = open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard)
+        # runs are tasks on the scheduler; a run made in this process (one run left) evaluates
+        # a full-model population on the scheduler instead
         problem, eta_vectors, desc = mechanism_problem(
-            model, models=models, eta_file=eta, rig=load_rig(rig), jobs=jobs, wsi_min=wsi_min
+            model, models=models, eta_file=eta, rig=load_rig(rig), scheduler=sched, wsi_min=wsi_min
         )
         seed_list = tuple(range(first_seed, first_seed + seeds))
         typer.echo(
@@ -54,17 +69,19 @@ def register(app: typer.Typer) -> None:
             f"({pop * gen} evaluations each), model {model}",
             err=True,
         )
-        study = run_optimiser_study(
-            problem,
-            out,
-            eta=eta_vectors,
-            seeds=seed_list,
-            pop_size=pop,
-            n_gen=gen,
-            methods=chosen,
-            show_progress=not quiet,
-            description=desc,
-        )
+        with sched:
+            study = run_optimiser_study(
+                problem,
+                out,
+                eta=eta_vectors,
+                seeds=seed_list,
+                pop_size=pop,
+                n_gen=gen,
+                methods=chosen,
+                show_progress=not quiet,
+                description=desc,
+                scheduler=sched,
+            )
         typer.echo((out / "table3.md").read_text(encoding="utf-8"))
         typer.echo(
             f"{len(study.ran)} runs made, {len(study.skipped)} found finished; reference front "

@@ -6,7 +6,17 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, echo_json, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    echo_json,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -24,6 +34,9 @@ def register(app: typer.Typer) -> None:
         rig: Path | None = RIG_OPTION,
         as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Evaluate WSI, GSI, GLI (SPEC §5) and what limits the WSI.
@@ -38,7 +51,8 @@ def register(app: typer.Typer) -> None:
                 raise ValueError("give either --design or --designs, not both")
             if out is None:
                 raise ValueError("--designs needs --out FILE.csv for the results")
-            _evaluate_file(designs, out, the_rig, jobs, quiet)
+            with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+                _evaluate_file(designs, out, the_rig, sched, quiet)
             return
         if out is not None:
             raise ValueError("--out is only used with --designs")
@@ -82,13 +96,13 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
     Console(width=max(Console().width, 120)).print(table)
 
 
-def _evaluate_file(src: Path, out: Path, rig, jobs: int, quiet: bool) -> None:
+def _evaluate_file(src: Path, out: Path, rig, sched, quiet: bool) -> None:
     from hexaload.io import progress, write_csv
     from hexaload.model.design import read_designs_csv
     from hexaload.model.evaluate import evaluate_designs, indices_table
 
     X = read_designs_csv(src)
     with progress("evaluating designs", X.shape[0], enabled=not quiet) as bar:
-        res = evaluate_designs(X, rig, jobs=jobs, on_progress=bar.advance)
+        res = evaluate_designs(X, rig, scheduler=sched, on_progress=bar.advance)
     write_csv(out, indices_table(X, res))
     typer.echo(f"wrote {X.shape[0]} designs to {out}", err=True)

@@ -7,7 +7,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -27,6 +36,9 @@ def register(app: typer.Typer) -> None:
         ),
         rig: Path | None = RIG_OPTION,
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         resume: bool = typer.Option(False, "--resume", help="Continue the run checkpointed in --out."),
         wsi_min: float = typer.Option(25.0, "--wsi-min", help="Constraint WSI >= this, deg."),
         quiet: bool = QUIET_OPTION,
@@ -44,7 +56,8 @@ def register(app: typer.Typer) -> None:
         the_rig = load_rig(rig)
         the_scheme = load_scheme(scheme, default_eta_file(models, eta))
         surrogates = load_surrogates(models) if model == "surrogate" else None
-        problem = make_problem(model, surrogates=surrogates, rig=the_rig, jobs=jobs, wsi_min=wsi_min)
+        sched = open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard)
+        problem = make_problem(model, surrogates=surrogates, rig=the_rig, scheduler=sched, wsi_min=wsi_min)
 
         lines = not quiet and not sys.stderr.isatty()
 
@@ -68,18 +81,19 @@ def register(app: typer.Typer) -> None:
             f"pop {pop} x gen {gen}, seed {seed}" + (", resuming" if resume else ""),
             err=True,
         )
-        result = run_scheme(
-            problem,
-            the_scheme,
-            out,
-            seed=seed,
-            pop_size=pop,
-            n_gen=gen,
-            rig=the_rig,
-            resume=resume,
-            callback=report,
-            show_progress=not quiet,
-        )
+        with sched:  # one warm pool for the whole run (a surrogate run evaluates in this process)
+            result = run_scheme(
+                problem,
+                the_scheme,
+                out,
+                seed=seed,
+                pop_size=pop,
+                n_gen=gen,
+                rig=the_rig,
+                resume=resume,
+                callback=report,
+                show_progress=not quiet,
+            )
         front = result.front_objectives
         feasible = bool((result.CV[result.front] <= 0).all()) if len(result.front) else False
         msg = f"{len(result.front)} {'feasible ' if feasible else 'INFEASIBLE '}front points"

@@ -6,7 +6,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -24,6 +33,9 @@ def register(app: typer.Typer) -> None:
         nk: int | None = typer.Option(None, "--nk", min=3, help="MARS forward-pass term limit (default: earth's)."),
         rig: Path | None = RIG_OPTION,
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Fit MARS, optimise on it, evaluate the front with the full model, add it to the data; repeat.
@@ -45,10 +57,12 @@ def register(app: typer.Typer) -> None:
                     err=True,
                 )
 
-        res = refine_surrogates(
-            samples.X, samples.Y, load_scheme(scheme, eta), out, rounds=rounds, seed=seed, pop_size=pop, n_gen=gen,
-            rig=load_rig(rig), wsi_min=wsi_min, nk=nk, jobs=jobs, show_progress=not quiet, on_round=report,
-        )
+        the_scheme, the_rig = load_scheme(scheme, eta), load_rig(rig)
+        with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+            res = refine_surrogates(
+                samples.X, samples.Y, the_scheme, out, rounds=rounds, seed=seed, pop_size=pop, n_gen=gen,
+                rig=the_rig, wsi_min=wsi_min, nk=nk, scheduler=sched, show_progress=not quiet, on_round=report,
+            )
         last = res.rounds[-1]
         typer.echo(
             f"{len(res.rounds)} rounds; last front: {last['feasible_full']} of {last['front']} feasible under the full "

@@ -6,7 +6,15 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -15,7 +23,10 @@ def register(app: typer.Typer) -> None:
         out: Path = typer.Option(Path("runs/reproduce"), "--out", "-o", help="Run folder of the study."),
         rig: Path | None = RIG_OPTION,
         seed: int = typer.Option(1, "--seed", min=0, help="Base seed of the study."),
-        jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Worker processes."),
+        jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Worker processes (the same as --scheduler local:N)."),
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quick: bool = typer.Option(False, "--quick", help="Small sizes: a smoke test in seconds."),
         only: list[str] | None = typer.Option(None, "--only", help="Run just this stage (repeatable)."),
         redo: bool = typer.Option(False, "--redo", help="Run finished stages again."),
@@ -27,11 +38,14 @@ def register(app: typer.Typer) -> None:
         """
         from hexaload.studies.reproduce import ReproduceSettings, reproduce
 
-        settings = ReproduceSettings(seed=seed, jobs=jobs, quick=quick)
+        settings = ReproduceSettings(seed=seed, quick=quick)
+        the_rig = load_rig(rig)
 
         def on_stage(name: str, what: str) -> None:
             if not quiet:
                 typer.echo(f"[{what:>5}] {name}", err=True)
 
-        reproduce(out, load_rig(rig), settings, only=only, redo=redo, show_progress=not quiet, on_stage=on_stage)
+        with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard, default_jobs=2) as sched:
+            reproduce(out, the_rig, settings, only=only, redo=redo, show_progress=not quiet, on_stage=on_stage,
+                      scheduler=sched)  # fmt: skip
         typer.echo(f"study written to {out} (see {out / 'report.md'})")

@@ -6,7 +6,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -17,6 +26,9 @@ def register(app: typer.Typer) -> None:
         out: Path = typer.Option(..., "--out", "-o", help="Output CSV; OUT.partial/ holds the work of an unfinished run."),
         rig: Path | None = RIG_OPTION,
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         chunk: int | None = typer.Option(
             None, "--chunk", help="Designs per chunk (unit of persistence; default 32, a resumed run keeps its own)."
         ),
@@ -31,15 +43,16 @@ def register(app: typer.Typer) -> None:
         from hexaload.runs.sampling import SamplingRun, run_info_path
 
         the_rig = load_rig(rig)
+        sched = open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard)
         run = SamplingRun.open(out, n, seed, rig=the_rig, chunk=chunk, overwrite=overwrite)
         if run.already_complete:
             typer.echo(f"{out} is already complete for n={n}, seed={seed} (nothing to do)", err=True)
             return
         if run.done:
             typer.echo(f"resuming {out}: {run.done} of {run.n} designs already evaluated", err=True)
-        config = {"rig_file": str(rig) if rig else None, "jobs": jobs}
-        with progress("sampling designs", run.n, enabled=not quiet, completed=run.done) as bar:
-            res = run.run(jobs=jobs, on_progress=bar.advance, extra_config=config)
+        config = {"rig_file": str(rig) if rig else None, "scheduler": str(sched)}
+        with sched, progress("sampling designs", run.n, enabled=not quiet, completed=run.done) as bar:
+            res = run.run(scheduler=sched, on_progress=bar.advance, extra_config=config)
         nan = f", {res.nan_rows} with a NaN objective (no home pose)" if res.nan_rows else ""
         typer.echo(
             f"wrote {res.n} designs to {out} ({res.evaluated_rows} evaluated in {res.seconds:.1f} s, "

@@ -7,7 +7,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -35,6 +44,9 @@ def register(app: typer.Typer) -> None:
         gen_wsi: int = typer.Option(60, "--gen-wsi", min=1, help="Generations of the WSI task."),
         rig: Path | None = RIG_OPTION,
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         wsi_min: float = typer.Option(25.0, "--wsi-min", help="Constraint WSI >= this (GLI and GSI tasks), deg."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
@@ -42,22 +54,27 @@ def register(app: typer.Typer) -> None:
         from hexaload.optimisation.problem import mechanism_problem
         from hexaload.studies.single_objective import run_single_objective_study
 
+        sched = open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard)
+        # runs are tasks on the scheduler; a run made in this process (one run left) evaluates
+        # a full-model population on the scheduler instead
         problem, eta_vectors, desc = mechanism_problem(
-            model, models=models, eta_file=eta, rig=load_rig(rig), jobs=jobs, wsi_min=wsi_min
+            model, models=models, eta_file=eta, rig=load_rig(rig), scheduler=sched, wsi_min=wsi_min
         )
         task_list = tuple(t.strip() for t in tasks.split(",") if t.strip())
         variant_list = tuple(v.strip() for v in variants.split(",") if v.strip())
         settings = {"gli": (pop_gli, gen_gli), "gsi": (pop_gsi, gen_gsi), "wsi": (pop_wsi, gen_wsi)}
-        study = run_single_objective_study(
-            problem,
-            out,
-            eta=eta_vectors,
-            seeds=tuple(range(first_seed, first_seed + seeds)),
-            tasks=task_list,
-            variants=variant_list,
-            settings={t: settings[t] for t in task_list if t in settings},
-            show_progress=not quiet,
-            description=desc,
-        )
+        with sched:
+            study = run_single_objective_study(
+                problem,
+                out,
+                eta=eta_vectors,
+                seeds=tuple(range(first_seed, first_seed + seeds)),
+                tasks=task_list,
+                variants=variant_list,
+                settings={t: settings[t] for t in task_list if t in settings},
+                show_progress=not quiet,
+                description=desc,
+                scheduler=sched,
+            )
         typer.echo((out / "summary.md").read_text(encoding="utf-8"))
         typer.echo(f"{len(study.ran)} runs made, {len(study.skipped)} found finished; written to {out}", err=True)

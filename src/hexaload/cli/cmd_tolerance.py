@@ -6,7 +6,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -19,6 +28,9 @@ def register(app: typer.Typer) -> None:
         seed: int = typer.Option(0, "--seed", min=0, help="Seed of the errors."),
         rig: Path | None = RIG_OPTION,
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Monte Carlo of WSI, GSI, GLI when every joint centre is off by N(0, sigma) per axis."""
@@ -28,8 +40,11 @@ def register(app: typer.Typer) -> None:
 
         d = parse_design(design)
         the_rig = load_rig(rig)
-        with progress("tolerance samples", n, enabled=not quiet) as bar:
-            res = tolerance_study(d, the_rig, sigma_joint_mm=sigma, n_samples=n, seed=seed, jobs=jobs, on_progress=bar.advance)
+        with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched, progress(
+            "tolerance samples", n, enabled=not quiet
+        ) as bar:
+            res = tolerance_study(d, the_rig, sigma_joint_mm=sigma, n_samples=n, seed=seed, scheduler=sched,
+                                  on_progress=bar.advance)  # fmt: skip
         config = {"design": d, "rig": the_rig, "sigma_mm": sigma, "n": n}
         md = write_tolerance(res, out, label=design, config=config)
         typer.echo(md, nl=False)

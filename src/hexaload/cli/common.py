@@ -20,11 +20,21 @@ from hexaload.io.jsonio import json_default
 from hexaload.model.design import Rig
 from hexaload.validation import ParameterError
 
-__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "load_rig", "parse_float_list"]
+__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "load_rig", "open_scheduler", "parse_float_list"]
 
 RIG_OPTION = typer.Option(None, "--rig", help="TOML file with a \\[rig] table overriding the default rig.")
-JOBS_OPTION = typer.Option(1, "--jobs", "-j", min=1, help="Worker processes.")
+JOBS_OPTION = typer.Option(1, "--jobs", "-j", min=1, help="Worker processes (the same as --scheduler local:N).")
 QUIET_OPTION = typer.Option(False, "--quiet", "-q", help="No progress bar.")
+SCHEDULER_OPTION = typer.Option(
+    None,
+    "--scheduler",
+    help="Where the work runs: local:N (N worker processes), dask-local:N (a Dask LocalCluster on 127.0.0.1) "
+    "or tcp://HOST:PORT (an existing Dask scheduler). Default: local:JOBS.",
+)
+SCHEDULER_FILE_OPTION = typer.Option(
+    None, "--scheduler-file", help="Scheduler file of an existing Dask cluster (`dask scheduler --scheduler-file`)."
+)
+DASHBOARD_OPTION = typer.Option(False, "--dashboard", help="With dask-local:N, serve Dask's dashboard on 127.0.0.1.")
 
 #: Library parameter name → command-line flag (the same name throughout the commands).
 PARAMETER_FLAGS: dict[str, str] = {
@@ -60,6 +70,8 @@ PARAMETER_FLAGS: dict[str, str] = {
     "n_samples": "--n",
     "phi_step_deg": "--phi-step",
     "n_psi": "--n-psi",
+    "scheduler": "--scheduler",
+    "scheduler_file": "--scheduler-file",
 }
 
 _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
@@ -68,8 +80,9 @@ _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
 def cli_message(exc: ValueError) -> str:
     """The message of a library error with its Python parameter names turned into flags."""
     text = str(exc)
-    if isinstance(exc, ParameterError) and exc.parameter in PARAMETER_FLAGS and text.startswith(exc.parameter):
-        text = PARAMETER_FLAGS[exc.parameter] + text[len(exc.parameter):]
+    parameter = exc.parameter if isinstance(exc, ParameterError) else getattr(exc, "parameter", None)
+    if isinstance(parameter, str) and parameter in PARAMETER_FLAGS and text.startswith(parameter):
+        text = PARAMETER_FLAGS[parameter] + text[len(parameter):]
 
     def flag(m: re.Match) -> str:
         name, value = m.group(1), m.group(2)
@@ -78,6 +91,31 @@ def cli_message(exc: ValueError) -> str:
         return PARAMETER_FLAGS[name] if value == "True" else f"{PARAMETER_FLAGS[name]} {value}"
 
     return _ASSIGN.sub(flag, text)
+
+
+def open_scheduler(
+    scheduler: str | None, scheduler_file: Path | None, jobs: int, *, dashboard: bool = False, default_jobs: int = 1
+):
+    """The :class:`hexaload.execution.Scheduler` of a command's ``--scheduler``, ``--scheduler-file``
+    and ``--jobs`` (``--jobs N`` alone: ``local:N``); use it as a context manager.
+
+    Raises
+    ------
+    ValueError
+        Both ``--jobs`` (other than its default) and a scheduler; a malformed specification; a
+        missing Dask extra.
+    """
+    from hexaload.execution import Scheduler, SchedulerError, parse_scheduler
+
+    if (scheduler is not None or scheduler_file is not None) and jobs != default_jobs:
+        raise SchedulerError("jobs", f"give either --jobs or --scheduler/--scheduler-file, not both (--jobs {jobs})")
+    spec = parse_scheduler(scheduler, scheduler_file=scheduler_file, jobs=None if scheduler or scheduler_file else jobs)
+    sched = Scheduler(spec, dashboard=dashboard)
+    if spec.is_dask:  # connect now: an unreachable cluster is reported before any work starts
+        sched.start()
+        if dashboard and spec.kind == "dask-local":
+            typer.echo(f"Dask dashboard: {sched.dashboard_link()}", err=True)
+    return sched
 
 
 def load_rig(path: Path | None) -> Rig:

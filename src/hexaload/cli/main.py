@@ -1,8 +1,12 @@
 """The ``hexaload`` command: discovers the ``cmd_*`` modules and maps errors to exit codes.
 
-Exit codes: 0 success, 1 interrupted, 2 bad input (a ``ValueError`` from the library, whose
-message names the parameter, the allowed range and the value given; parameter names are
-shown as the command's flags, :func:`hexaload.cli.common.cli_message`).
+Exit codes: 0 success; 2 bad input (a ``ValueError`` from the library, whose message names the
+parameter, the allowed range and the value given; parameter names are shown as the command's
+flags, :func:`hexaload.cli.common.cli_message`); 1 a task that could not be finished (its worker
+processes kept dying); 130 interrupted by Ctrl-C (SIGINT), 143 ended by SIGTERM (a batch system
+ending a job, ``kill PID``). SIGTERM is handled like Ctrl-C: the command stops where it is, what
+it had recorded stays (sampling rows, NSGA-II checkpoints, finished runs and stages), its worker
+processes are ended, and it prints how to resume ("interrupted; resume with: hexaload ...").
 
 The command line draws figures into files only: it selects matplotlib's non-interactive
 ``Agg`` backend once, at start-up (``MPLBACKEND``; the library never chooses a backend).
@@ -13,6 +17,8 @@ from __future__ import annotations
 import importlib
 import os
 import pkgutil
+import shlex
+import signal
 import sys
 
 import typer
@@ -59,22 +65,88 @@ def _register_commands() -> None:
 _register_commands()
 
 
+#: Exit codes of an interrupted command (128 + the signal number, the shell's convention).
+EXIT_SIGINT, EXIT_SIGTERM = 130, 143
+
+#: Commands that continue where they stopped when run again with the same arguments, and the
+#: flag some of them need for it.
+_RESUMABLE = {"sample": "", "optimize": "--resume", "reproduce": "", "compare-optimizers": "",
+              "single-objective": "", "refine": ""}  # fmt: skip
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C's ``KeyboardInterrupt``."""
+
+
+#: The signal that interrupted the command (typer turns the interrupt into ``Exit(130)``).
+_INTERRUPTED: dict[str, str | None] = {"signal": None}
+
+
+def _on_sigterm(signum, frame) -> None:
+    _INTERRUPTED["signal"] = "SIGTERM"
+    raise Terminated()
+
+
+def _on_sigint(signum, frame) -> None:
+    _INTERRUPTED["signal"] = "SIGINT"
+    raise KeyboardInterrupt()
+
+
+def _interrupted(args: list[str], signame: str | None) -> int:
+    from hexaload.execution import shutdown_shared_pools
+
+    shutdown_shared_pools()
+    typer.echo(_resume_hint(args), err=True)
+    return EXIT_SIGTERM if signame == "SIGTERM" else EXIT_SIGINT
+
+
+def _resume_hint(argv: list[str]) -> str:
+    command = next((a for a in argv if not a.startswith("-")), "")
+    line = ["hexaload", *argv]
+    if command in _RESUMABLE:
+        flag = _RESUMABLE[command]
+        if flag and flag not in argv:
+            line.append(flag)
+        return f"interrupted; what was finished is kept; resume with: {shlex.join(line)}"
+    return f"interrupted; nothing of this command is kept; run it again: {shlex.join(line)}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code (the console script exits with it)."""
     os.environ["MPLBACKEND"] = "Agg"
+    args = list(sys.argv[1:] if argv is None else argv)
+    _INTERRUPTED["signal"] = None
+    previous = {}
+    for name, handler in (("SIGTERM", _on_sigterm), ("SIGINT", _on_sigint)):
+        if hasattr(signal, name):
+            try:
+                previous[name] = signal.signal(getattr(signal, name), handler)
+            except ValueError:  # not the main thread: leave the signals alone
+                pass
     try:
-        app(args=argv, prog_name="hexaload")
+        app(args=args, prog_name="hexaload")
     except SystemExit as exc:
+        if _INTERRUPTED["signal"] is not None:
+            return _interrupted(args, _INTERRUPTED["signal"])
         code = exc.code
         return code if isinstance(code, int) else (0 if code is None else 1)
-    except KeyboardInterrupt:
-        typer.echo("interrupted", err=True)
-        return 1
+    except KeyboardInterrupt as exc:
+        return _interrupted(args, "SIGTERM" if isinstance(exc, Terminated) else "SIGINT")
     except ValueError as exc:
         from hexaload.cli.common import cli_message
 
         typer.echo(f"error: {cli_message(exc)}", err=True)
         return 2
+    except RuntimeError as exc:
+        from hexaload.execution import TaskFailed
+
+        if not isinstance(exc, TaskFailed):
+            raise
+        typer.echo(f"error: {exc}", err=True)
+        return 1
+    finally:
+        for name, handler in previous.items():
+            signal.signal(getattr(signal, name), handler)
     return 0
 
 

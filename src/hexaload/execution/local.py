@@ -36,7 +36,7 @@ __all__ = ["DEFAULT_RETRIES", "LocalPool", "available_cpus", "default_start_meth
 #: How often a task whose worker died is run again before the map fails.
 DEFAULT_RETRIES = 2
 #: Modules the fork server imports once, so that forked workers start warm.
-FORKSERVER_PRELOAD = ("hexaload.execution.worker", "numpy", "hexaload.model.evaluate")
+FORKSERVER_PRELOAD = ("hexaload.execution._forkserver_init", "numpy", "hexaload.model.evaluate")
 
 
 def available_cpus() -> int:

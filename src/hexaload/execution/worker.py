@@ -19,8 +19,9 @@ Dying with the parent, per platform: on Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)
 kernel kill the worker the moment its parent dies, however it died (SIGKILL included). On every
 platform a daemon thread also watches the parent: on POSIX it polls every
 :data:`PARENT_POLL_SECONDS` whether the worker has been re-parented or the process that
-started the pool is gone (macOS has no PDEATHSIG, so there a worker outlives a killed parent
-by at most that interval); on Windows it waits on the parent's process handle, which
+started the pool is gone (on Linux also: a zombie, killed but not yet reaped; macOS has no
+PDEATHSIG, so there a worker outlives a killed parent by at most that interval, once the
+parent's own parent has reaped it); on Windows it waits on the parent's process handle, which
 multiprocessing opens for every spawned child.
 """
 
@@ -121,13 +122,19 @@ def _set_pdeathsig() -> bool:
 
 
 def _pid_alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie, dead but not yet reaped by its parent, does not)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:  # alive, another user's
         return True
-    return True
+    try:  # Linux: a killed process stays a zombie until its parent waits for it
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            stat = fh.read()
+        return stat[stat.rindex(b")") + 2 : stat.rindex(b")") + 3] not in (b"Z", b"X")
+    except (OSError, ValueError):
+        return True
 
 
 def watch_parent(owner_pid: int | None = None, *, poll: float = PARENT_POLL_SECONDS, pdeathsig: bool = True) -> None:

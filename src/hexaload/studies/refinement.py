@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from hexaload.execution import resolve
 from hexaload.io import read_numeric_csv, write_csv
 from hexaload.model.design import Design, Rig
 from hexaload.model.evaluate import evaluate_designs
@@ -100,6 +101,7 @@ def refine_surrogates(
     degree: int = 2,
     nk: int | None = None,
     jobs: int = 1,
+    scheduler=None,
     show_progress: bool = True,
     on_round: Callable[[dict[str, Any]], None] | None = None,
 ) -> RefinementResult:
@@ -120,6 +122,11 @@ def refine_surrogates(
     rig, settings : optional
         The full model of the evaluations.
     degree, nk : MARS settings (``nk`` None: earth's default).
+    jobs : int
+        Worker processes for the fits and the full-model verification of each front.
+    scheduler : Scheduler or str, optional
+        Where they run instead (:mod:`hexaload.execution`: the three fits are three tasks, the
+        verification is split into chunks of designs). The result does not depend on it.
     """
     rounds = check_int(rounds, "rounds", 1)
     X = np.asarray(X0, dtype=float)
@@ -144,56 +151,57 @@ def refine_surrogates(
     origin = np.array(["initial"] * X.shape[0], dtype=object)
     summaries: list[dict[str, Any]] = []
     run_dir = out
-    for r in range(1, rounds + 1):
-        rdir = None if out is None else out / f"round_{r}"
-        run_dir = None if rdir is None else rdir / "run"
-        done = None if rdir is None else read_step(rdir / DONE, config, kind=DONE_FORMAT, what="round",
-                                                   hint="use a new output folder", untagged=True)
-        if done is not None:
-            X, Y, origin = _read_data(rdir / "data.csv")
-            summaries.append(done["summary"])
-            continue
-        models = fit_surrogates(
-            X, Y, degree=degree, jobs=jobs, mars_params=None if nk is None else {"nk": nk},
-            info={"refinement_round": r, "rows": int(X.shape[0])},
-        )
-        problem = SurrogateProblem(models, wsi_min=wsi_min)
-        if rdir is None:
-            res = NSGA2Run(problem, seed=seed + r - 1, pop_size=pop_size, n_gen=n_gen, eta_c=scheme.eta_c,
-                           eta_m=scheme.eta_m).run()
-        else:
-            models.save(rdir / "models")
-            res = run_scheme(
-                problem, scheme, run_dir, seed=seed + r - 1, pop_size=pop_size, n_gen=n_gen, rig=rig,
-                resume=True, show_progress=show_progress, command="refine",
+    with resolve(scheduler, jobs) as sched:  # one pool for every round
+        for r in range(1, rounds + 1):
+            rdir = None if out is None else out / f"round_{r}"
+            run_dir = None if rdir is None else rdir / "run"
+            done = None if rdir is None else read_step(rdir / DONE, config, kind=DONE_FORMAT, what="round",
+                                                       hint="use a new output folder", untagged=True)
+            if done is not None:
+                X, Y, origin = _read_data(rdir / "data.csv")
+                summaries.append(done["summary"])
+                continue
+            models = fit_surrogates(
+                X, Y, degree=degree, scheduler=sched, mars_params=None if nk is None else {"nk": nk},
+                info={"refinement_round": r, "rows": int(X.shape[0])},
             )
-        Xf = res.front_X
-        pred = res.front_objectives
-        full = evaluate_designs(Xf, rig, settings, jobs=jobs)
-        F = np.column_stack([full[o] for o in OBJECTIVES])
-        ok = np.all(np.isfinite(F), axis=1)
-        err = pred[ok] - F[ok]
-        feasible = F[:, 0] >= wsi_min
-        beats = feasible & np.all(F > base_f, axis=1)
-        summary = {
-            "round": r,
-            "rows_fitted": int(X.shape[0]),
-            "front": int(Xf.shape[0]),
-            "feasible_full": int(feasible.sum()),
-            "beat_baseline_full": int(beats.sum()),
-            **{f"bias_{o}": float(err[:, j].mean()) if err.size else float("nan") for j, o in enumerate(OBJECTIVES)},
-            **{f"rmse_{o}": float(np.sqrt(np.mean(err[:, j] ** 2))) if err.size else float("nan") for j, o in enumerate(OBJECTIVES)},
-            "best_gsi_beating_baseline": float(F[beats, 1].max()) if beats.any() else float("nan"),
-        }
-        X = np.vstack([X, Xf[ok]])
-        Y = np.vstack([Y, F[ok]])
-        origin = np.concatenate([origin, np.array([f"round_{r}"] * int(ok.sum()), dtype=object)])
-        if rdir is not None:
-            _write_data(rdir / "data.csv", X, Y, origin)
-            write_step(rdir / DONE, config, {"summary": summary}, kind=DONE_FORMAT)
-        summaries.append(summary)
-        if on_round is not None:
-            on_round(summary)
+            problem = SurrogateProblem(models, wsi_min=wsi_min)
+            if rdir is None:
+                res = NSGA2Run(problem, seed=seed + r - 1, pop_size=pop_size, n_gen=n_gen, eta_c=scheme.eta_c,
+                               eta_m=scheme.eta_m).run()
+            else:
+                models.save(rdir / "models")
+                res = run_scheme(
+                    problem, scheme, run_dir, seed=seed + r - 1, pop_size=pop_size, n_gen=n_gen, rig=rig,
+                    resume=True, show_progress=show_progress, command="refine",
+                )
+            Xf = res.front_X
+            pred = res.front_objectives
+            full = evaluate_designs(Xf, rig, settings, scheduler=sched)
+            F = np.column_stack([full[o] for o in OBJECTIVES])
+            ok = np.all(np.isfinite(F), axis=1)
+            err = pred[ok] - F[ok]
+            feasible = F[:, 0] >= wsi_min
+            beats = feasible & np.all(F > base_f, axis=1)
+            summary = {
+                "round": r,
+                "rows_fitted": int(X.shape[0]),
+                "front": int(Xf.shape[0]),
+                "feasible_full": int(feasible.sum()),
+                "beat_baseline_full": int(beats.sum()),
+                **{f"bias_{o}": float(err[:, j].mean()) if err.size else float("nan") for j, o in enumerate(OBJECTIVES)},
+                **{f"rmse_{o}": float(np.sqrt(np.mean(err[:, j] ** 2))) if err.size else float("nan") for j, o in enumerate(OBJECTIVES)},
+                "best_gsi_beating_baseline": float(F[beats, 1].max()) if beats.any() else float("nan"),
+            }
+            X = np.vstack([X, Xf[ok]])
+            Y = np.vstack([Y, F[ok]])
+            origin = np.concatenate([origin, np.array([f"round_{r}"] * int(ok.sum()), dtype=object)])
+            if rdir is not None:
+                _write_data(rdir / "data.csv", X, Y, origin)
+                write_step(rdir / DONE, config, {"summary": summary}, kind=DONE_FORMAT)
+            summaries.append(summary)
+            if on_round is not None:
+                on_round(summary)
     result = RefinementResult(rounds=summaries, X=X, Y=Y, last_run=run_dir)
     if out is not None:
         write_rounds(result, out)

@@ -5,6 +5,12 @@ folder and leaving a ``summary.md``. ``stages.json`` records which stages are do
 their durations); running again continues after the last finished stage, so an interrupted
 study loses at most the stage it was in (the long stages checkpoint themselves as well).
 ``report.md`` collects every stage's summary.
+
+Every stage shares one scheduler (:mod:`hexaload.execution`; default ``local:<jobs>``, a warm
+pool of two worker processes): the samples and every full-model verification are split into
+chunks of designs, the MARS fits are tasks, and the independent runs (the four schemes, the 40
+runs of Table 3, the single-objective runs) are one task each. The scheduler is not part of the
+study's settings: a study started on one scheduler continues on another, with the same tables.
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ class ReproduceSettings(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     seed: int = Field(1, ge=0, description="base seed; stages derive theirs from it")
-    jobs: int = Field(2, ge=1, le=64)
+    jobs: int = Field(2, ge=1, le=64, description="worker processes when no scheduler is given (not a setting of the study)")
     quick: bool = Field(False, description="small sizes for a smoke test (minutes → seconds)")
     workspace_phi_step_deg: float = Field(2.0, gt=0, le=30)
     posture_phi_step_deg: float = Field(5.0, gt=0, le=30)
@@ -54,6 +60,7 @@ class Context:
     rig: Rig
     settings: ReproduceSettings
     show_progress: bool
+    scheduler: Any = None
     results: dict[str, Any] = field(default_factory=dict)
 
     def stage_dir(self, name: str) -> Path:
@@ -146,7 +153,7 @@ def _stage_sample(ctx: Context):
     out = {}
     for role, seed in (("train", st.seed), ("holdout", st.seed + 1)):
         with progress(f"sampling {role} designs", n, enabled=ctx.show_progress) as bar:
-            res = sample_designs(d / f"{role}.csv", n, seed, rig=ctx.rig, jobs=st.jobs, on_progress=bar.advance)
+            res = sample_designs(d / f"{role}.csv", n, seed, rig=ctx.rig, scheduler=ctx.scheduler, on_progress=bar.advance)
         out[role] = {"path": str(res.path), "n": n, "seed": seed, "nan_rows": res.nan_rows}
     text = (
         "## Training and hold-out samples (SPEC §6)\n\n"
@@ -162,7 +169,7 @@ def _stage_fit(ctx: Context):
 
     d = ctx.out / "05_surrogates"
     samples = ctx.out / "04_samples"
-    rep = run_fit(samples / "train.csv", samples / "holdout.csv", d, jobs=ctx.settings.jobs, command="reproduce fit")
+    rep = run_fit(samples / "train.csv", samples / "holdout.csv", d, scheduler=ctx.scheduler, command="reproduce fit")
     table1 = _embed(d / "table1.md")
     hold = _embed(d / "holdout_metrics.md")
     text = (
@@ -201,7 +208,8 @@ _SCHEMES = ("unweighted", "gsi", "wsi", "gli")
 def _stage_optimize(ctx: Context):
     from hexaload.optimisation.problem import make_problem
     from hexaload.optimisation.schemes import load_scheme
-    from hexaload.runs.mechanism import run_scheme
+    from hexaload.runs.mechanism import prepare_scheme, run_scheme
+    from hexaload.runs.nsga2 import compute_nsga2, record_nsga2
     from hexaload.surrogate.surrogates import SurrogateSet
 
     st = ctx.settings
@@ -209,15 +217,33 @@ def _stage_optimize(ctx: Context):
     surrogates = SurrogateSet.load(models)
     pop, gen = st.sized(200, 40), st.sized(100, 12)
     out = {}
-    for scheme in _SCHEMES:
-        d = ctx.out / "06_optimisation" / scheme
-        problem = make_problem("surrogate", surrogates=surrogates, rig=ctx.rig)
-        t0 = time.perf_counter()
-        res = run_scheme(
-            problem, load_scheme(scheme, models / "eta.json"), d, seed=st.seed, pop_size=pop, n_gen=gen,
-            rig=ctx.rig, resume=True, show_progress=ctx.show_progress, command="reproduce optimize",
-        )
-        out[scheme] = {"run_dir": str(d), "front": int(len(res.front)), "seconds": time.perf_counter() - t0}
+    problem = make_problem("surrogate", surrogates=surrogates, rig=ctx.rig)
+    sched = ctx.scheduler
+    if sched is None or sched.serial:
+        for scheme in _SCHEMES:
+            d = ctx.out / "06_optimisation" / scheme
+            t0 = time.perf_counter()
+            res = run_scheme(
+                problem, load_scheme(scheme, models / "eta.json"), d, seed=st.seed, pop_size=pop, n_gen=gen,
+                rig=ctx.rig, resume=True, show_progress=ctx.show_progress, command="reproduce optimize",
+            )
+            out[scheme] = {"run_dir": str(d), "front": int(len(res.front)), "seconds": time.perf_counter() - t0}
+    else:  # the four runs are independent: one task each, recorded here as they come back
+        prepared = {
+            scheme: prepare_scheme(problem, load_scheme(scheme, models / "eta.json"), ctx.out / "06_optimisation" / scheme,
+                                   seed=st.seed, pop_size=pop, n_gen=gen, rig=ctx.rig, resume=True,
+                                   command="reproduce optimize")  # fmt: skip
+            for scheme in _SCHEMES
+        }
+        tasks = [prepared[s].task for s in _SCHEMES]
+
+        def record(task, computed) -> None:
+            scheme = next(s for s, x in zip(_SCHEMES, tasks, strict=True) if x is task)
+            res = record_nsga2(prepared[scheme], computed)
+            out[scheme] = {"run_dir": str(res.run_dir), "front": int(len(res.front)), "seconds": computed.seconds}
+
+        sched.map(compute_nsga2, tasks, on_done=record, ordered=False, names=[f"scheme {s}" for s in _SCHEMES])
+        out = {s: out[s] for s in _SCHEMES}
     text = (
         "## Sensitivity-weighted NSGA-II on the surrogates (SPEC §7)\n\n"
         f"Population {pop}, {gen} generations, seed {st.seed}, constraint WSI ≥ 25° (surrogate WSI); "
@@ -270,7 +296,7 @@ def _stage_select(ctx: Context):
     ):
         d = ctx.out / "08_selection" / key
         try:
-            sel = select_design(run, rule=rule, values=values, rig=ctx.rig, jobs=ctx.settings.jobs)
+            sel = select_design(run, rule=rule, values=values, rig=ctx.rig, scheduler=ctx.scheduler)
         except ValueError as exc:  # e.g. no front point beats the baseline under the full model
             parts.append(f"### {title}\n\nNo selection: {exc}\n\n")
             out[key] = None
@@ -296,7 +322,7 @@ def _stage_refine(ctx: Context):
     pop, gen, rounds = st.sized(200, 30), st.sized(100, 8), st.sized(4, 2)
     res = refine_surrogates(
         train.X, train.Y, load_scheme("gsi", ctx.out / "05_surrogates" / "eta.json"), d, rounds=rounds, seed=st.seed,
-        pop_size=pop, n_gen=gen, rig=ctx.rig, jobs=st.jobs, show_progress=ctx.show_progress,
+        pop_size=pop, n_gen=gen, rig=ctx.rig, scheduler=ctx.scheduler, show_progress=ctx.show_progress,
     )
     keys = ["round", "rows_fitted", "front", "feasible_full", "beat_baseline_full", "bias_wsi_deg", "rmse_wsi_deg"]
     text = [
@@ -309,7 +335,7 @@ def _stage_refine(ctx: Context):
     ]
     out = {"rounds": res.rounds}
     try:
-        sel = select_design(res.last_run, rule="max-gsi-improving", values="full", rig=ctx.rig, jobs=st.jobs)
+        sel = select_design(res.last_run, rule="max-gsi-improving", values="full", rig=ctx.rig, scheduler=ctx.scheduler)
     except ValueError as exc:
         text.append(f"Last round, rule max-gsi-improving: no selection ({exc}).\n")
         out["improving"] = None
@@ -329,7 +355,7 @@ def _stage_direct(ctx: Context):
     st = ctx.settings
     pop, gen = st.sized(200, 30), st.sized(100, 8)
     d = ctx.out / "10_direct"
-    problem = make_problem("full", rig=ctx.rig, jobs=st.jobs)
+    problem = make_problem("full", rig=ctx.rig, scheduler=ctx.scheduler)
     t0 = time.perf_counter()
     run_scheme(
         problem, load_scheme("gsi", ctx.out / "05_surrogates" / "eta.json"), d / "run", seed=st.seed, pop_size=pop,
@@ -338,13 +364,13 @@ def _stage_direct(ctx: Context):
     seconds = time.perf_counter() - t0
     text = [
         "## Direct NSGA-II on the full model\n\n",
-        f"GSI-based scheme, population {pop}, {gen} generations, {st.jobs} worker processes: "
+        f"GSI-based scheme, population {pop}, {gen} generations, scheduler {ctx.scheduler or 'local:1'}: "
         f"{seconds:.0f} s for {pop * gen} full-model evaluations (the paper's direct run: about {paper.DIRECT_RUN_HOURS:.0f} h).\n\n",
     ]
     out = {"seconds": seconds}
     for key, rule in (("paper_rule", "max-gsi"), ("improving", "max-gsi-improving")):
         try:
-            sel = select_design(d / "run", rule=rule, values="full", rig=ctx.rig, jobs=st.jobs)
+            sel = select_design(d / "run", rule=rule, values="full", rig=ctx.rig, scheduler=ctx.scheduler)
         except ValueError as exc:
             text.append(f"### rule {rule}\n\nNo selection: {exc}\n\n")
             out[key] = None
@@ -365,7 +391,8 @@ def _stage_optimisers(ctx: Context):
     problem, eta, desc = mechanism_problem("surrogate", models=models, eta_file=models / "eta.json", rig=ctx.rig)
     seeds = tuple(range(st.seed, st.seed + st.sized(5, 2)))
     pop, gen = st.sized(200, 30), st.sized(100, 8)
-    run_optimiser_study(problem, d, eta=eta, seeds=seeds, pop_size=pop, n_gen=gen, show_progress=ctx.show_progress, description=desc)
+    run_optimiser_study(problem, d, eta=eta, seeds=seeds, pop_size=pop, n_gen=gen, show_progress=ctx.show_progress,
+                        description=desc, scheduler=ctx.scheduler)  # fmt: skip
     text = (
         "## NSGA-II schemes against reference optimisers: Table 3 and Figure A1 (SPEC §7)\n\n"
         + _embed(d / "table3.md")
@@ -384,7 +411,8 @@ def _stage_single_objective(ctx: Context):
     problem, eta, desc = mechanism_problem("surrogate", models=models, eta_file=models / "eta.json", rig=ctx.rig)
     seeds = tuple(range(st.seed, st.seed + st.sized(10, 2)))
     sizes = None if not st.quick else {"gli": (16, 6), "gsi": (16, 6), "wsi": (16, 6)}
-    run_single_objective_study(problem, d, eta=eta, seeds=seeds, settings=sizes, show_progress=ctx.show_progress, description=desc)
+    run_single_objective_study(problem, d, eta=eta, seeds=seeds, settings=sizes, show_progress=ctx.show_progress,
+                               description=desc, scheduler=ctx.scheduler)  # fmt: skip
     text = (
         "## Single-objective study: standard η, weighted η, SA-SBX, Dynamic-PM (Figure 7)\n\n"
         + _embed(d / "summary.md")
@@ -469,6 +497,7 @@ def reproduce(
     redo: bool = False,
     show_progress: bool = True,
     on_stage: Callable[[str, str], None] | None = None,
+    scheduler=None,
 ) -> dict[str, Any]:
     """Run (or continue) the study in folder ``out``.
 
@@ -484,6 +513,9 @@ def reproduce(
         Run stages again even if ``stages.json`` marks them done.
     on_stage : callable, optional
         Called with ``(stage name, "start" | "done" | "skip")``.
+    scheduler : Scheduler or str, optional
+        Where the work runs (:mod:`hexaload.execution`); default ``local:<settings.jobs>``.
+        Not part of the study's settings (the tables do not depend on it).
 
     Returns
     -------
@@ -500,13 +532,27 @@ def reproduce(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     log = StepLog(out / STATUS, steps_key="stages")
-    config = {"rig": rig.model_dump(), "settings": settings.model_dump()}
+    config = {"rig": rig.model_dump(), "settings": settings.model_dump(exclude={"jobs"})}
+    recorded = log.config
+    if isinstance(recorded, dict) and isinstance(recorded.get("settings"), dict):
+        recorded["settings"].pop("jobs", None)  # recorded by hexaload 0.1; the worker count is no setting
     if not redo:
         log.check_config(config, what=f"{out} holds a study with another rig or settings",
                          hint="use a new folder, or redo=True to overwrite it")
     log.set_config(config)
     write_run_info(out, command="reproduce", config=config, seed=settings.seed)
-    ctx = Context(out=out, rig=rig, settings=settings, show_progress=show_progress)
+    from hexaload.execution import resolve
+
+    with resolve(scheduler, None if scheduler is not None else settings.jobs) as sched:
+        ctx = Context(out=out, rig=rig, settings=settings, show_progress=show_progress, scheduler=sched)
+        _run_stages(ctx, log, only, redo, on_stage)
+    status = log.doc
+    _write_report(out, status)
+    return status
+
+
+def _run_stages(ctx: Context, log: StepLog, only, redo: bool, on_stage) -> None:
+    out = ctx.out
     for name, fn in STAGES:
         if log.done(name):
             ctx.results[name] = log.result(name)
@@ -524,9 +570,6 @@ def reproduce(
         log.mark_done(name, result, seconds=seconds)
         if on_stage is not None:
             on_stage(name, "done")
-    status = log.doc
-    _write_report(out, status)
-    return status
 
 
 def _write_report(out: Path, status: dict[str, Any]) -> None:

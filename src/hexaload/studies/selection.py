@@ -259,6 +259,7 @@ def select_design(
     rig: Rig | None = None,
     settings: IndexSettings | None = None,
     jobs: int = 1,
+    scheduler=None,
     n_validation: int = N_VALIDATION,
     baseline: Design | None = None,
     wsi_min: float | None = None,
@@ -278,6 +279,8 @@ def select_design(
         Full-model rig and index settings; default: those recorded in the run folder.
     jobs : int
         Worker processes for the re-evaluation.
+    scheduler : Scheduler or str, optional
+        Where the re-evaluation runs instead (:mod:`hexaload.execution`).
     n_validation : int
         Pareto-region points of Figure 9 (50).
     baseline : Design, optional
@@ -299,8 +302,11 @@ def select_design(
         wsi_min = float(extra.get("wsi_min_deg", 25.0))
     base = (Design.from_name("baseline") if baseline is None else baseline).to_array()
 
-    full_problem = FullModelProblem(rig, settings, jobs=jobs, wsi_min=wsi_min)
-    evaluated = full_problem.objectives(np.vstack([front.X, base[None, :]]))
+    full_problem = FullModelProblem(rig, settings, jobs=jobs, scheduler=scheduler, wsi_min=wsi_min)
+    try:
+        evaluated = full_problem.objectives(np.vstack([front.X, base[None, :]]))
+    finally:
+        full_problem.close()
     front_full, baseline_full = evaluated[:-1], evaluated[-1]
     feasible_full = front_full[:, 0] >= wsi_min
     nd_mask = np.zeros(len(front_full), dtype=bool)
