@@ -16,17 +16,20 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
 import uuid
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from hexaload.execution import worker
 from hexaload.execution.spec import SchedulerError, SchedulerSpec
 from hexaload.execution.worker import package_versions, run_task
 
 __all__ = ["CONNECT_TIMEOUT", "DaskPool", "require_dask"]
 
-#: Seconds to wait for an existing cluster's scheduler to answer.
+#: Seconds to wait for an existing cluster's scheduler to answer (``HEXALOAD_CONNECT_TIMEOUT``
+#: overrides it).
 CONNECT_TIMEOUT = 15.0
 #: Seconds to wait for a LocalCluster's workers to come up.
 START_TIMEOUT = 120.0
@@ -63,6 +66,7 @@ class DaskPool:
     def __init__(self, spec: SchedulerSpec, *, dashboard: bool = False) -> None:
         distributed = require_dask(str(spec))
         self.spec = spec
+        self.dashboard = bool(dashboard)
         self.cluster = None
         self.client = None
         self.owned = spec.kind == "dask-local"
@@ -79,18 +83,23 @@ class DaskPool:
                         stacklevel=4,
                     )
                     n = cpus
+                # Dask's scheduler always serves HTTP (health and metrics routes): on 127.0.0.1, a
+                # free port, and without the dashboard's pages unless asked
                 self.cluster = distributed.LocalCluster(
                     n_workers=n,
                     threads_per_worker=1,
                     processes=True,
                     host="127.0.0.1",
-                    dashboard_address="127.0.0.1:0" if dashboard else None,
+                    dashboard_address="127.0.0.1:0",
+                    worker_dashboard_address="127.0.0.1:0",
+                    scheduler_kwargs={"dashboard": bool(dashboard)},
                     silence_logs=logging.ERROR,
                 )
                 self.client = distributed.Client(self.cluster, set_as_default=False)
                 self.client.wait_for_workers(n, timeout=START_TIMEOUT)
             else:
-                kwargs: dict[str, Any] = {"timeout": CONNECT_TIMEOUT, "set_as_default": False}
+                timeout = float(os.environ.get("HEXALOAD_CONNECT_TIMEOUT", CONNECT_TIMEOUT))
+                kwargs: dict[str, Any] = {"timeout": timeout, "set_as_default": False}
                 if spec.scheduler_file is not None:
                     kwargs["scheduler_file"] = str(spec.scheduler_file)
                     where = f"the scheduler of {spec.scheduler_file}"
@@ -103,7 +112,7 @@ class DaskPool:
                     param = "scheduler_file" if spec.scheduler_file is not None else "scheduler"
                     raise SchedulerError(
                         param,
-                        f"{param}: cannot reach the Dask scheduler at {where} within {CONNECT_TIMEOUT:g} s ({exc}); "
+                        f"{param}: cannot reach the Dask scheduler at {where} within {timeout:g} s ({exc}); "
                         "start one with `dask scheduler` and `dask worker`, or use scheduler local:N or dask-local:N",
                     ) from None
             from hexaload.execution._dask_plugin import HexaloadWorkerPlugin
@@ -122,7 +131,7 @@ class DaskPool:
         except ValueError as exc:
             raise SchedulerError("scheduler", f"scheduler {self.spec}: Dask's version check failed: {exc}") from None
         ours = package_versions()
-        theirs = self.client.run(package_versions)
+        theirs = self.client.run(worker.package_versions)
         for addr, v in sorted(theirs.items()):
             diff = [f"{k} {v.get(k)} on the worker, {ours[k]} here" for k in ours if v.get(k) != ours[k]]
             if diff:
@@ -142,13 +151,14 @@ class DaskPool:
 
     def worker_pids(self) -> list[int]:
         """Process ids of the workers (by address order)."""
-        import os
-
         return [pid for _addr, pid in sorted(self.client.run(os.getpid).items())]
 
     def dashboard_link(self) -> str | None:
         """The dashboard's address, if one is served."""
-        return getattr(self.cluster, "dashboard_link", None) if self.cluster is not None else None
+        if self.cluster is None or not self.dashboard:
+            return None
+        port = (self.cluster.scheduler_info.get("services") or {}).get("dashboard")
+        return None if port is None else f"http://127.0.0.1:{port}/status"
 
     # ------------------------------------------------------------------ mapping
     def map(

@@ -80,6 +80,8 @@ class _Slot:
         self.executor: ProcessPoolExecutor | None = None
 
     def submit(self, fn, task) -> Future:
+        if self.executor is not None and getattr(self.executor, "_broken", False):
+            self.kill()  # its idle worker died since the last task: start a new one
         if self.executor is None:
             # PDEATHSIG follows the thread that forks the worker: the fork server's main thread,
             # or (spawn, fork) this thread, which must then live as long as the pool
@@ -87,7 +89,11 @@ class _Slot:
             self.executor = ProcessPoolExecutor(
                 max_workers=1, mp_context=self._ctx, initializer=_init_worker, initargs=(self._owner, pdeathsig)
             )
-        return self.executor.submit(fn, task)
+        try:
+            return self.executor.submit(fn, task)
+        except BrokenProcessPool:  # the worker died between the check and the submission
+            self.kill()
+            return self.submit(fn, task)
 
     def pids(self) -> list[int]:
         procs = getattr(self.executor, "_processes", None) or {}

@@ -116,6 +116,9 @@ DONE_FILE = "done.json"
 DONE_FORMAT = "hexaload.optimizer-study-run"
 
 _INDICATOR_COLUMNS = ("hv", "hv_ratio", "igd", "gd", "spacing")
+#: Relative cost of one run per method at the same budget (measured on the surrogate problem,
+#: pymoo 0.6.2): runs as tasks are submitted longest first, so that the workers finish together.
+_RELATIVE_COST = {"moead": 20.0, "spea2": 4.5, "nsga3": 1.8, "mopso": 1.2}
 
 
 def run_dir_for(store: str | Path, method: str, seed: int) -> Path:
@@ -461,6 +464,7 @@ def compare_optimisers(
                 keep(m, s, rd, cfg, *_run_one(problem, m, s, rd, pop_size, n_gen, eta, labels, cfg))
                 bar.advance(1)
         else:
+            pending = sorted(pending, key=lambda p: -_RELATIVE_COST.get(p[0], 1.0))  # longest first (stable)
             tasks, preps = [], []
             for m, s, rd, cfg in pending:
                 if rd is not None:
