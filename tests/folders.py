@@ -20,7 +20,7 @@ import numpy as np
 #: Keys that record when and how a run was made, not what it computed.
 VOLATILE_KEYS = frozenset({
     "created", "finished", "written", "time", "argv", "seconds", "seconds_this_run", "scheduler", "jobs",
-    "population_sha256", "resumed",
+    "population_sha256", "resumed", "resumed_rows", "evaluated_rows",
 })  # fmt: skip
 TIMING_COLUMNS = ("seconds", "seconds_mean")
 #: Files that hold the durations of a study's stages (compared for existence).

@@ -91,8 +91,9 @@ def _limit_threads() -> None:
 
 
 def _keep_heap() -> bool:
-    """glibc: raise the mmap and trim thresholds (see the module docstring). False elsewhere."""
-    if not sys.platform.startswith("linux"):
+    """glibc: raise the mmap and trim thresholds (see the module docstring). False elsewhere, or
+    with ``HEXALOAD_KEEP_HEAP=0`` in the environment (for measurements)."""
+    if not sys.platform.startswith("linux") or os.environ.get("HEXALOAD_KEEP_HEAP") == "0":
         return False
     try:
         import ctypes
