@@ -3,7 +3,8 @@ was made (times, durations, the command line, the scheduler).
 
 * CSV files: equal text, except the wall-clock columns (``seconds``, ``seconds_mean``), whose
   cells must be numbers in both.
-* JSON files: equal after dropping the keys in :data:`VOLATILE_KEYS` at any depth.
+* JSON files: equal after dropping the keys in :data:`VOLATILE_KEYS` at any depth, with each
+  folder's own path written as ``<ROOT>`` (a run records the paths it read).
 * ``.npz`` files: equal arrays (the zip container stamps the time).
 * every other file: equal bytes.
 """
@@ -46,6 +47,20 @@ def _csv(path: Path):
     return [[c for j, c in enumerate(r) if j not in drop] for r in rows]
 
 
+def _text(path: Path, root: Path) -> str:
+    text = path.read_text(encoding="utf-8")
+    for form in {str(root.resolve()), str(root)}:
+        text = text.replace(form, "<ROOT>")
+    return text
+
+
+def _json(path: Path, root: Path):
+    text = path.read_text(encoding="utf-8")
+    for form in {str(root.resolve()), str(root)}:
+        text = text.replace(json.dumps(form)[1:-1], "<ROOT>")
+    return json.loads(text)
+
+
 def folder_differences(a: Path, b: Path, *, ignore: tuple[str, ...] = ()) -> list[str]:
     """Relative paths whose content differs (or that exist on one side only)."""
     a, b = Path(a), Path(b)
@@ -61,12 +76,14 @@ def folder_differences(a: Path, b: Path, *, ignore: tuple[str, ...] = ()) -> lis
         if rel.suffix == ".csv":
             same = _csv(pa) == _csv(pb)
         elif rel.suffix == ".json":
-            same = _strip(json.loads(pa.read_text(encoding="utf-8"))) == _strip(json.loads(pb.read_text(encoding="utf-8")))
+            same = _strip(_json(pa, a)) == _strip(_json(pb, b))
         elif rel.suffix == ".npz":
             with np.load(pa) as za, np.load(pb) as zb:
                 same = sorted(za.files) == sorted(zb.files) and all(np.array_equal(za[k], zb[k]) for k in za.files)
         elif rel.name.endswith(".summary.md") or rel.name == "report.md":
             same = True  # the study's report quotes stage durations; its tables are compared as CSV
+        elif rel.suffix in (".md", ".toml", ".txt"):
+            same = _text(pa, a) == _text(pb, b)
         else:
             same = pa.read_bytes() == pb.read_bytes()
         if not same:

@@ -144,7 +144,7 @@ def test_optimize_survives_sigterm_and_sigkill_and_resumes_on_another_scheduler(
     _check_kill(proc)
     # a run started on the local pool resumes on a Dask cluster: the scheduler is no setting
     pytest.importorskip("distributed")
-    proc = subprocess.run([sys.executable, "-m", "hexaload.cli", *args, "--scheduler", "dask-local:2", "--resume"],
+    proc = subprocess.run([sys.executable, "-m", "hexaload.cli", *map(str, args), "--scheduler", "dask-local:2", "--resume"],
                           cwd=tmp_path, capture_output=True, text=True, timeout=600)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert_same_folder(run, tmp_path / "reference", ignore=("history",))
@@ -177,5 +177,6 @@ def test_reproduce_survives_sigterm_and_sigkill(tmp_path, quick_study):
     proc = subprocess.run([sys.executable, "-m", "hexaload.cli", *map(str, args)], cwd=tmp_path, capture_output=True,
                           text=True, timeout=900)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert pinned_values(out) == pinned_values(quick_study)
+    # NaN cells compare equal through their JSON text
+    assert json.dumps(pinned_values(out), sort_keys=True) == json.dumps(pinned_values(quick_study), sort_keys=True)
     assert_same_folder(out, quick_study)
