@@ -10,6 +10,7 @@ import time
 import numpy as np
 import pytest
 
+from hexaload.execution import map_tasks
 from hexaload.io import (
     atomic_write_text,
     read_numeric_csv,
@@ -17,7 +18,6 @@ from hexaload.io import (
     table_to_markdown,
     write_csv,
 )
-from hexaload.execution import map_tasks
 from hexaload.runs.metadata import read_run_info, write_run_info, write_sidecar_info
 
 

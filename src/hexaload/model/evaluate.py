@@ -6,9 +6,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from hexaload.execution import balanced_chunks, resolve
 from hexaload.model.design import GENE_NAMES, Rig, check_design_array
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
-from hexaload.execution import balanced_chunks, resolve
 
 __all__ = ["INDEX_COLUMNS", "evaluate_designs", "index_records", "indices_table"]
 

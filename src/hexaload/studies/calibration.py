@@ -26,11 +26,11 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from hexaload.execution import resolve
 from hexaload.io.tables import table_to_markdown
 from hexaload.model.design import Design, Rig
 from hexaload.model.indices import IndexSettings, compute_indices
 from hexaload.paper import TABLE4 as PAPER_TABLE4
-from hexaload.execution import resolve
 
 __all__ = [
     "CONTINUOUS_PARAMETERS",

@@ -61,6 +61,7 @@ from numpy.typing import ArrayLike
 from pymoo.core.problem import Problem
 
 from hexaload import paper
+from hexaload.execution import resolve
 from hexaload.io import atomic_write_text, progress, table_to_markdown, write_csv
 from hexaload.model.vocabulary import OBJECTIVE_LABELS
 from hexaload.optimisation.indicators import HV_REFERENCE, Normalisation, quality_indicators, to_minimisation
@@ -76,7 +77,6 @@ from hexaload.optimisation.reference import (
     run_reference,
 )
 from hexaload.optimisation.schemes import Scheme
-from hexaload.execution import resolve
 from hexaload.runs.fronts import population_columns, read_front
 from hexaload.runs.mechanism import prepare_scheme, run_scheme
 from hexaload.runs.metadata import write_run_info

@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
+from hexaload.execution import map_tasks
 from hexaload.model.design import Design, Rig
 from hexaload.model.geometry import mechanism
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings, compute_indices
-from hexaload.execution import map_tasks
 
 __all__ = ["ToleranceResult", "perturbed_mechanism", "tolerance_study", "write_tolerance"]
 
