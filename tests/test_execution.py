@@ -187,8 +187,8 @@ def test_local_pool_keeps_order_and_is_warm():
         second = sorted(set(s.map(_slow_pid, [0.05] * 6)))
         assert len(first) == 2 and first == second == sorted(s.worker_pids())  # the same two processes
         arrived = []
-        out = s.map(_slow_pid, [0.4, 0.0, 0.0], on_done=lambda t, r: arrived.append(t), ordered=False)
-        assert len(out) == 3 and arrived[-1] == 0.4  # as they finish; the list is in task order
+        out = s.map(_slow_pid, [1.5, 0.0, 0.0], on_done=lambda t, r: arrived.append(t), ordered=False)
+        assert len(out) == 3 and arrived[-1] == 1.5  # as they finish; the list is in task order
 
 
 def test_workers_use_one_blas_thread_and_never_nest_pools():
@@ -371,10 +371,16 @@ def test_dask_local_cluster_results_equal_the_serial_ones(tmp_path, dask_local, 
     _compare_all(tmp_path, dask_local, serial_results, small_surrogate_dir)
 
 
+def _stamp(_):
+    return os.getpid(), time.perf_counter_ns()
+
+
 def test_random_tasks_are_not_merged_by_dask(dask_local):
-    # the same function and argument twice: two tasks (unique keys, pure=False), not one cached result
-    pids = dask_local.map(_slow_pid, [0.3, 0.3])
-    assert len(pids) == 2 and len(set(pids)) == 2
+    # the same function and argument, twice and in two maps: every task runs (unique keys,
+    # pure=False), none is merged with another or served from an earlier result
+    first = dask_local.map(_stamp, [7, 7])
+    second = dask_local.map(_stamp, [7, 7])
+    assert len(set(first + second)) == 4
 
 
 def test_a_worker_killed_mid_study_under_dask(tmp_path, serial_results, small_surrogate_dir):
@@ -508,3 +514,14 @@ def test_versions_are_checked_between_client_and_workers(dask_local, monkeypatch
     monkeypatch.setattr("hexaload.execution.cluster.package_versions", lambda: {**real(), "numpy": "0.0"})
     with pytest.raises(SchedulerError, match=r"runs other versions than this client \(numpy .* on the worker, 0\.0 here"):
         backend._check_versions()
+
+
+def test_hexaload_parallel_is_a_thin_alias_no_module_uses():
+    import hexaload.execution
+    import hexaload.parallel
+
+    assert hexaload.parallel.map_tasks is hexaload.execution.map_tasks
+    assert hexaload.parallel.map_tasks(_square, [1, 2, 3], jobs=1) == [1, 4, 9]
+    src = Path(hexaload.execution.__file__).parents[1]
+    users = [p for p in src.rglob("*.py") if p.name != "parallel.py" and "hexaload.parallel" in p.read_text("utf-8")]
+    assert users == []

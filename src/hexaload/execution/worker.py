@@ -12,7 +12,7 @@ A worker (a process of a ``local:N`` pool or a Dask worker)
   trim thresholds (:data:`MALLOC_MMAP_THRESHOLD`, :data:`MALLOC_TRIM_THRESHOLD`) so freed memory
   stays in the heap for the next batch;
 * ignores Ctrl-C (SIGINT goes to the whole foreground process group; the parent handles it and
-  ends the workers);
+  ends the workers), except on an existing Dask cluster, whose workers keep their own handling;
 * dies with its parent (:func:`watch_parent`).
 
 Dying with the parent, per platform: on Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` makes the
@@ -200,8 +200,9 @@ def setup_worker(owner_pid: int | None = None, *, die_with_parent: bool = True, 
     if _STATE["setup"]:
         return
     _STATE["setup"] = True
-    with contextlib.suppress(ValueError, OSError):  # not the main thread (a Dask worker thread)
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if die_with_parent:  # our own workers; an existing cluster's keep their Ctrl-C
+        with contextlib.suppress(ValueError, OSError):  # not the main thread
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
     _limit_threads()
     _keep_heap()
     if die_with_parent:
