@@ -7,6 +7,9 @@ was made (times, durations, the command line, the scheduler).
   folder's own path written as ``<ROOT>`` (a run records the paths it read).
 * ``.npz`` files: equal arrays (the zip container stamps the time).
 * every other file: equal bytes.
+
+Temporaries of atomic writes (``.NAME.XXXX.tmp``) are left out: a process killed with SIGKILL
+in the middle of a write leaves one behind (the file it was replacing stays intact).
 """
 
 from __future__ import annotations
@@ -66,7 +69,10 @@ def folder_differences(a: Path, b: Path, *, ignore: tuple[str, ...] = ()) -> lis
     a, b = Path(a), Path(b)
     fa = {p.relative_to(a) for p in a.rglob("*") if p.is_file()}
     fb = {p.relative_to(b) for p in b.rglob("*") if p.is_file()}
-    skip = lambda rel: any(part in ignore for part in rel.parts) or rel.name in ignore  # noqa: E731
+    def skip(rel: Path) -> bool:
+        temporary = rel.name.startswith(".") and rel.name.endswith(".tmp")
+        return temporary or any(part in ignore for part in rel.parts) or rel.name in ignore
+
     out = [f"only in {a}: {r}" for r in sorted(fa - fb) if not skip(r)]
     out += [f"only in {b}: {r}" for r in sorted(fb - fa) if not skip(r)]
     for rel in sorted(fa & fb):

@@ -525,3 +525,49 @@ def test_hexaload_parallel_is_a_thin_alias_no_module_uses():
     src = Path(hexaload.execution.__file__).parents[1]
     users = [p for p in src.rglob("*.py") if p.name != "parallel.py" and "hexaload.parallel" in p.read_text("utf-8")]
     assert users == []
+
+
+def test_other_studies_give_the_serial_results_on_a_pool(tmp_path, small_surrogate_dir):
+    from hexaload.model.design import Design
+    from hexaload.optimisation.problem import mechanism_problem
+    from hexaload.studies.calibration import calibrate
+    from hexaload.studies.single_objective import single_objective_study
+    from hexaload.studies.tolerance import tolerance_study
+
+    problem, eta, _ = mechanism_problem("surrogate", models=small_surrogate_dir)
+    sizes = {"gli": (8, 3), "gsi": (8, 3), "wsi": (8, 3)}
+    design = Design.from_name("baseline")
+    serial = (
+        single_objective_study(problem, eta=eta, seeds=(0, 1), settings=sizes, store=tmp_path / "a", show_progress=False),
+        tolerance_study(design, n_samples=40, seed=2),
+        calibrate(n_samples=24, refine=2, refine_iter=12, seed=1),
+    )
+    with scheduler("local:2") as s:
+        pooled = (
+            single_objective_study(problem, eta=eta, seeds=(0, 1), settings=sizes, store=tmp_path / "b",
+                                   show_progress=False, scheduler=s),  # fmt: skip
+            tolerance_study(design, n_samples=40, seed=2, scheduler=s),
+            calibrate(n_samples=24, refine=2, refine_iter=12, seed=1, scheduler=s),
+        )
+    so_a, so_b = serial[0], pooled[0]
+    assert json.dumps(so_a.summary) == json.dumps(so_b.summary)
+    for t in so_a.tasks:
+        for v in so_a.variants:
+            assert np.array_equal(so_a.histories[t][v], so_b.histories[t][v], equal_nan=True)
+    assert_same_folder(tmp_path / "a", tmp_path / "b")
+    for k in ("wsi_deg", "gsi_kn_per_um", "gli", "limit"):
+        assert np.array_equal(getattr(serial[1], k), getattr(pooled[1], k))
+    for k, col in serial[2].samples.items():
+        a, b = np.asarray(col), np.asarray(pooled[2].samples[k])
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), k
+    assert "refine" in set(serial[2].samples["stage"])
+
+
+def test_cli_evaluate_designs_on_a_scheduler(tmp_path):
+    X = random_designs(np.random.default_rng(9), 60)
+    lines = ["rod_length,theta_platform,theta_base,radius_ratio,stroke"] + [",".join(map(repr, r)) for r in X.tolist()]
+    (tmp_path / "in.csv").write_text("\n".join(lines) + "\n")
+    for name, extra in (("serial.csv", []), ("pool.csv", ["--scheduler", "local:2"])):
+        proc = run_cli("evaluate", "--designs", "in.csv", "--out", name, "-q", *extra, cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "serial.csv").read_bytes() == (tmp_path / "pool.csv").read_bytes()

@@ -78,6 +78,7 @@ class _Slot:
         self._ctx = ctx
         self._owner = owner
         self.executor: ProcessPoolExecutor | None = None
+        self._procs: list = []
 
     def submit(self, fn, task) -> Future:
         if self.executor is not None and getattr(self.executor, "_broken", False):
@@ -90,18 +91,26 @@ class _Slot:
                 max_workers=1, mp_context=self._ctx, initializer=_init_worker, initargs=(self._owner, pdeathsig)
             )
         try:
-            return self.executor.submit(fn, task)
+            fut = self.executor.submit(fn, task)
         except BrokenProcessPool:  # the worker died between the check and the submission
             self.kill()
             return self.submit(fn, task)
+        self._procs = list((getattr(self.executor, "_processes", None) or {}).values())
+        return fut
 
     def pids(self) -> list[int]:
         procs = getattr(self.executor, "_processes", None) or {}
         return [p.pid for p in list(procs.values()) if p.pid is not None and p.is_alive()]
 
     def exitcodes(self) -> list[int | None]:
-        procs = getattr(self.executor, "_processes", None) or {}
-        return [p.exitcode for p in list(procs.values())]
+        """Exit codes of this slot's worker processes (after a death: waits a moment for them)."""
+        out = []
+        for p in self._procs:
+            with contextlib.suppress(Exception):
+                if p.exitcode is None:
+                    p.join(2)
+            out.append(p.exitcode)
+        return out
 
     def kill(self) -> None:
         """End the worker at once (an interrupt, or a broken slot)."""
