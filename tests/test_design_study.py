@@ -18,6 +18,7 @@ from hexaload.optimisation.design_problem import (
 )
 from hexaload.studies.study_file import load_study, read_study, study_template
 from tests.conftest import run_cli
+from tests.folders import assert_same_folder
 
 SMALL = """
 [study]
@@ -199,6 +200,10 @@ def test_design_pipeline_selects_a_verified_design_and_resumes(tmp_path):
     assert all(float(row["stroke"]) == 400.0 for row in rows)
     assert (tmp_path / "run" / "05_campaign" / "plan.csv").is_file()
     assert "reference (baseline)" in (tmp_path / "run" / "report.md").read_text()
+    # a warm pool of two workers gives the same files as the serial run
+    r = run_cli("design", "--study", "s.toml", "--out", "pooled", "--scheduler", "local:2", "-q", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert_same_folder(tmp_path / "pooled", tmp_path / "run")
     r = run_cli("design", "--study", "s.toml", "--out", "run", cwd=tmp_path)
     assert r.returncode == 0 and r.stderr.count("[ skip]") == 5
     (tmp_path / "other.toml").write_text(SMALL.format(wsi_min=12.0), encoding="utf-8")

@@ -178,7 +178,8 @@ def test_sample_overwrite_never_deletes_a_running_writers_work(tmp_path):
 def test_two_processes_sampling_into_one_file(tmp_path):
     """A real second process is refused; the first one's output is complete and labelled with its seed."""
     out = tmp_path / "train.csv"
-    first = subprocess.Popen([sys.executable, "-m", "hexaload.cli", "sample", "--n", "400", "--seed", "1", "--out", str(out),
+    n = "8000"  # several seconds in one process (about 1 ms a design), so the second one starts meanwhile
+    first = subprocess.Popen([sys.executable, "-m", "hexaload.cli", "sample", "--n", n, "--seed", "1", "--out", str(out),
                               "-q"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     try:
         deadline = time.time() + 120
@@ -186,7 +187,7 @@ def test_two_processes_sampling_into_one_file(tmp_path):
             assert first.poll() is None, first.communicate()
             assert time.time() < deadline
             time.sleep(0.05)
-        second = subprocess.run([sys.executable, "-m", "hexaload.cli", "sample", "--n", "400", "--seed", "2", "--out", str(out),
+        second = subprocess.run([sys.executable, "-m", "hexaload.cli", "sample", "--n", n, "--seed", "2", "--out", str(out),
                                  "--overwrite", "-q"], cwd=tmp_path, capture_output=True, text=True, timeout=300)  # fmt: skip
         _, err = first.communicate(timeout=600)
     finally:
@@ -197,8 +198,8 @@ def test_two_processes_sampling_into_one_file(tmp_path):
         pytest.skip("the first run finished before the second one started (a very fast machine)")
     assert second.returncode == 2 and "another hexaload process" in second.stderr and "Traceback" not in second.stderr
     info = json.loads((tmp_path / "train.csv.run.json").read_text(encoding="utf-8"))
-    assert info["seed"] == 1 and info["config"]["n"] == 400
-    assert len(out.read_text(encoding="utf-8").splitlines()) == 401
+    assert info["seed"] == 1 and info["config"]["n"] == int(n)
+    assert len(out.read_text(encoding="utf-8").splitlines()) == int(n) + 1
     assert not lock_path(out).exists()
 
 

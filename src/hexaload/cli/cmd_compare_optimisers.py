@@ -7,7 +7,18 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, guard_output, load_rig, write_report_html
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    guard_output,
+    load_rig,
+    open_scheduler,
+    write_report_html,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -33,6 +44,9 @@ def register(app: typer.Typer) -> None:
         ),
         rig: Path | None = RIG_OPTION,
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         wsi_min: float = typer.Option(25.0, "--wsi-min", help="Constraint WSI >= this, deg."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
@@ -46,8 +60,11 @@ def register(app: typer.Typer) -> None:
 
         guard_output(out, kind="compare-optimizers", inputs={"models": models, "eta_file": eta, "rig": rig})
         chosen = METHODS if methods is None else tuple(m.strip() for m in methods.split(",") if m.strip())
+        sched = open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard)
+        # runs are tasks on the scheduler; a run made in this process (one run left) evaluates
+        # a full-model population on the scheduler instead
         problem, eta_vectors, desc = mechanism_problem(
-            model, models=models, eta_file=eta, rig=load_rig(rig), jobs=jobs, wsi_min=wsi_min
+            model, models=models, eta_file=eta, rig=load_rig(rig), scheduler=sched, wsi_min=wsi_min
         )
         seed_list = tuple(range(first_seed, first_seed + seeds))
         typer.echo(
@@ -55,17 +72,19 @@ def register(app: typer.Typer) -> None:
             f"({pop * gen} evaluations each), model {model}",
             err=True,
         )
-        study = run_optimiser_study(
-            problem,
-            out,
-            eta=eta_vectors,
-            seeds=seed_list,
-            pop_size=pop,
-            n_gen=gen,
-            methods=chosen,
-            show_progress=not quiet,
-            description=desc,
-        )
+        with sched:
+            study = run_optimiser_study(
+                problem,
+                out,
+                eta=eta_vectors,
+                seeds=seed_list,
+                pop_size=pop,
+                n_gen=gen,
+                methods=chosen,
+                show_progress=not quiet,
+                description=desc,
+                scheduler=sched,
+            )
         write_report_html(out)
         typer.echo((out / "table3.md").read_text(encoding="utf-8"))
         typer.echo(

@@ -10,7 +10,15 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, guard_output
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    guard_output,
+    open_scheduler,
+)
 
 #: Exit code when no design meets every constraint.
 EXIT_NO_FEASIBLE = 3
@@ -22,6 +30,9 @@ def register(app: typer.Typer) -> None:
         study: str = typer.Option(..., "--study", help="Study file (TOML; `hexaload study init`), or 'paper'."),
         out: Path = typer.Option(..., "--out", "-o", help="Run folder of the study (resumable)."),
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Sample, fit, optimise, refine, verify with the full model, select, plan the campaign.
@@ -38,7 +49,8 @@ def register(app: typer.Typer) -> None:
             if not quiet:
                 typer.echo(f"[{what:>5}] {name}", err=True)
 
-        res = run_design_study(st, out, jobs=jobs, show_progress=not quiet, on_stage=on_stage)
+        with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+            res = run_design_study(st, out, scheduler=sched, show_progress=not quiet, on_stage=on_stage)
         sel = res.selected
         if not res.feasible:
             typer.echo(

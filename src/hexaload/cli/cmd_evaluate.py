@@ -6,7 +6,18 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, RIG_OPTION, echo_json, guard_output, load_rig
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    RIG_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    echo_json,
+    guard_output,
+    load_rig,
+    open_scheduler,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -25,6 +36,9 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
         overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out file."),
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Evaluate WSI, GSI, GLI (SPEC §5) and what limits the WSI.
@@ -41,7 +55,8 @@ def register(app: typer.Typer) -> None:
             guard_output(out, kind="evaluate", folder=False, replace=overwrite, inputs={"designs": designs, "rig": rig})
         the_rig = load_rig(rig)
         if designs is not None:
-            _evaluate_file(designs, out, the_rig, jobs, quiet)
+            with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+                _evaluate_file(designs, out, the_rig, sched, quiet)
             return
         if out is not None:
             raise ValueError("--out is only used with --designs")
@@ -90,7 +105,7 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
     Console(width=max(Console().width, 160)).print(table)
 
 
-def _evaluate_file(src: Path, out: Path, rig, jobs: int, quiet: bool) -> None:
+def _evaluate_file(src: Path, out: Path, rig, sched, quiet: bool) -> None:
     from hexaload.io import progress, write_csv
     from hexaload.model.design import read_designs_csv
     from hexaload.model.evaluate import evaluate_designs, indices_table
@@ -98,6 +113,6 @@ def _evaluate_file(src: Path, out: Path, rig, jobs: int, quiet: bool) -> None:
 
     X = read_designs_csv(src)
     with progress("evaluating designs", X.shape[0], enabled=not quiet) as bar:
-        res = evaluate_designs(X, rig, jobs=jobs, on_progress=bar.advance, indices=tuple(INDICES))
+        res = evaluate_designs(X, rig, scheduler=sched, on_progress=bar.advance, indices=tuple(INDICES))
     write_csv(out, indices_table(X, res))
     typer.echo(f"wrote {X.shape[0]} designs to {out}", err=True)

@@ -1,11 +1,15 @@
 """The ``hexaload`` command: discovers the ``cmd_*`` modules and maps errors to exit codes.
 
-Exit codes: 0 success, 1 interrupted, 2 bad input (a ``ValueError`` from the library, whose
-message names the parameter, the allowed range and the value given; parameter names are
-shown as the command's flags, :func:`hexaload.cli.common.cli_message`; an ``OSError`` with
-its path and the system's reason; a ``MemoryError``; a damaged file), 3 an internal error.
-No traceback is shown (``HEXALOAD_TRACEBACK=1`` shows it for an internal error); every
-message is one line.
+Exit codes: 0 success; 2 bad input (a ``ValueError`` from the library, whose message names the
+parameter, the allowed range and the value given; parameter names are shown as the command's
+flags, :func:`hexaload.cli.common.cli_message`; an ``OSError`` with its path and the system's
+reason; a ``MemoryError``; a damaged file); 3 an internal error; 1 a task that could not be
+finished (its worker processes kept dying); 130 interrupted by Ctrl-C (SIGINT), 143 ended by
+SIGTERM (a batch system ending a job, ``kill PID``). SIGTERM is handled like Ctrl-C: the command
+stops where it is, what it had recorded stays (sampling rows, NSGA-II checkpoints, finished runs
+and stages), its worker processes are ended, and it prints how to resume ("interrupted; resume
+with: hexaload ..."). No traceback is shown (``HEXALOAD_TRACEBACK=1`` shows it for an internal
+error); every message is one line.
 
 The command line draws figures into files only: it selects matplotlib's non-interactive
 ``Agg`` backend once, at start-up (``MPLBACKEND``; the library never chooses a backend).
@@ -16,6 +20,8 @@ from __future__ import annotations
 import importlib
 import os
 import pkgutil
+import shlex
+import signal
 import sys
 
 import typer
@@ -62,25 +68,82 @@ def _register_commands() -> None:
 _register_commands()
 
 
+#: Exit codes of an interrupted command (128 + the signal number, the shell's convention).
+EXIT_SIGINT, EXIT_SIGTERM = 130, 143
+
+#: Commands that continue where they stopped when run again with the same arguments, and the
+#: flag some of them need for it.
+_RESUMABLE = {"sample": "", "optimize": "--resume", "reproduce": "", "compare-optimizers": "",
+              "single-objective": "", "refine": ""}  # fmt: skip
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C's ``KeyboardInterrupt``."""
+
+
+#: The signal that interrupted the command (typer turns the interrupt into ``Exit(130)``).
+_INTERRUPTED: dict[str, str | None] = {"signal": None}
+
+
+def _on_sigterm(signum, frame) -> None:
+    _INTERRUPTED["signal"] = "SIGTERM"
+    raise Terminated()
+
+
+def _on_sigint(signum, frame) -> None:
+    _INTERRUPTED["signal"] = "SIGINT"
+    raise KeyboardInterrupt()
+
+
+def _interrupted(args: list[str], signame: str | None) -> int:
+    from hexaload.execution import shutdown_shared_pools
+
+    shutdown_shared_pools()
+    typer.echo(_resume_hint(args), err=True)
+    return EXIT_SIGTERM if signame == "SIGTERM" else EXIT_SIGINT
+
+
+def _resume_hint(argv: list[str]) -> str:
+    command = next((a for a in argv if not a.startswith("-")), "")
+    line = ["hexaload", *argv]
+    if command in _RESUMABLE:
+        flag = _RESUMABLE[command]
+        if flag and flag not in argv:
+            line.append(flag)
+        return f"interrupted; what was finished is kept; resume with: {shlex.join(line)}"
+    return f"interrupted; nothing of this command is kept; run it again: {shlex.join(line)}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code (the console script exits with it)."""
     os.environ["MPLBACKEND"] = "Agg"
-    code = _main(argv)
+    args = list(sys.argv[1:] if argv is None else argv)
+    code = _main(args)
     from hexaload.cli.common import release_outputs
 
-    release_outputs(failed=code not in (0, 1))
+    # what an interrupted or partly failed command recorded stays for its resume
+    release_outputs(failed=code not in (0, 1, EXIT_SIGINT, EXIT_SIGTERM))
     return code
 
 
-def _main(argv: list[str] | None) -> int:
+def _main(args: list[str]) -> int:
+    _INTERRUPTED["signal"] = None
+    previous = {}
+    for name, handler in (("SIGTERM", _on_sigterm), ("SIGINT", _on_sigint)):
+        if hasattr(signal, name):
+            try:
+                previous[name] = signal.signal(getattr(signal, name), handler)
+            except ValueError:  # not the main thread: leave the signals alone
+                pass
     try:
-        app(args=argv, prog_name="hexaload")
+        app(args=args, prog_name="hexaload")
     except SystemExit as exc:
+        if _INTERRUPTED["signal"] is not None:
+            return _interrupted(args, _INTERRUPTED["signal"])
         code = exc.code
         return code if isinstance(code, int) else (0 if code is None else 1)
-    except KeyboardInterrupt:
-        typer.echo("interrupted", err=True)
-        return 1
+    except KeyboardInterrupt as exc:
+        return _interrupted(args, "SIGTERM" if isinstance(exc, Terminated) else "SIGINT")
     except ValueError as exc:
         from hexaload.cli.common import cli_message
 
@@ -93,6 +156,11 @@ def _main(argv: list[str] | None) -> int:
         typer.echo("error: out of memory; use smaller sizes (see the limits in --help and README)", err=True)
         return 2
     except Exception as exc:  # noqa: BLE001 - the boundary shows no traceback
+        from hexaload.execution import TaskFailed
+
+        if isinstance(exc, TaskFailed):
+            typer.echo(f"error: {exc}", err=True)
+            return 1
         if os.environ.get("HEXALOAD_TRACEBACK"):
             raise
         import zipfile
@@ -106,6 +174,9 @@ def _main(argv: list[str] | None) -> int:
             err=True,
         )
         return 3
+    finally:
+        for name, handler in previous.items():
+            signal.signal(getattr(signal, name), handler)
     return 0
 
 

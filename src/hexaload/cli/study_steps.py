@@ -41,14 +41,14 @@ def _load(study: str):
     return load_study(study)
 
 
-def sample_with_study(study: str, *, n: int | None, seed: int | None, out: Path, jobs: int, quiet: bool) -> None:
+def sample_with_study(study: str, *, n: int | None, seed: int | None, out: Path, scheduler, quiet: bool) -> None:
     """``sample --study``: free variables, fixed genes as constant columns, every index."""
     from hexaload.io import write_csv
     from hexaload.runs.metadata import write_sidecar_info
     from hexaload.studies.design import sample_study, study_table
 
     st = _load(study)
-    X, values = sample_study(st, n=n, seed=seed, jobs=jobs, show_progress=not quiet)
+    X, values = sample_study(st, n=n, seed=seed, scheduler=scheduler, show_progress=not quiet)
     cols = study_table(st.space, X, values, extra={"sample": np.arange(X.shape[0])})
     write_sidecar_info(out, command="sample", seed=st.info.seed if seed is None else seed,
                        config={"study": st.settings_record(), "source": st.source, "n": int(X.shape[0])})
@@ -104,7 +104,7 @@ def _study_eta_file(path: Path, free: tuple[str, ...]) -> np.ndarray:
 
 
 def optimize_with_study(study: str, *, models: Path | None, eta: Path | None, seed: int, out: Path, pop: int | None,
-                        gen: int | None, jobs: int, resume: bool, quiet: bool) -> None:
+                        gen: int | None, scheduler, resume: bool, quiet: bool) -> None:
     """``optimize --study``: NSGA-II on the study's surrogates (``models``) or its full model."""
     from hexaload.runs.nsga2 import run_nsga2
     from hexaload.studies.design import study_eta, study_problem
@@ -119,7 +119,7 @@ def optimize_with_study(study: str, *, models: Path | None, eta: Path | None, se
     else:
         importance = None if sset is None else {o: np.asarray(m.importance("gcv"), dtype=float) for o, m in sset.models.items()}
         eta_vec, _ = study_eta(st, importance)
-    problem = study_problem(st, sset, jobs=jobs)
+    problem = study_problem(st, sset, scheduler=scheduler)
     pop = st.search.pop if pop is None else pop
     gen = st.search.gen if gen is None else gen
     res = run_nsga2(problem, out, seed=seed, pop_size=pop, n_gen=gen, eta_c=eta_vec, eta_m=eta_vec, resume=resume,
@@ -131,7 +131,7 @@ def optimize_with_study(study: str, *, models: Path | None, eta: Path | None, se
                f"evaluations; written to {out}")
 
 
-def refine_with_study(study: str, *, train: Path, out: Path, rounds: int | None, seed: int | None, jobs: int,
+def refine_with_study(study: str, *, train: Path, out: Path, rounds: int | None, seed: int | None, scheduler,
                       quiet: bool) -> None:
     """``refine --study``: the optimisation rounds of a study on a sample file."""
     from hexaload.runs.metadata import write_run_info
@@ -141,7 +141,7 @@ def refine_with_study(study: str, *, train: Path, out: Path, rounds: int | None,
     X, values = read_study_table(train, st.space)
     write_run_info(out, command="refine", seed=st.info.seed if seed is None else seed,
                    config={"study": st.settings_record(), "train": str(train), "rounds": rounds})
-    res = optimisation_rounds(st, X, values, out, rounds=rounds, seed=seed, jobs=jobs, show_progress=not quiet,
+    res = optimisation_rounds(st, X, values, out, rounds=rounds, seed=seed, scheduler=scheduler, show_progress=not quiet,
                               command="refine")
     for r in res["rounds"]:
         typer.echo(f"round {r['round']}: {r['rows_fitted']} rows fitted, front {r['front']}, "

@@ -260,23 +260,33 @@ class DesignFullModelProblem(DesignProblem):
         As :class:`DesignProblem`.
     settings : IndexSettings, optional
     jobs : int
-        Worker processes per population evaluation.
+        Worker processes per population evaluation (a warm pool kept for the process).
+    scheduler : Scheduler, optional
+        Where the population's chunks run instead (:mod:`hexaload.execution`; left open). Not
+        pickled: a copy of the problem sent to a worker evaluates in that worker.
     """
 
     source = "full"
 
     def __init__(self, space: DesignSpace, objectives, constraints=(), *, settings: IndexSettings | None = None,
-                 jobs: int = 1) -> None:
+                 jobs: int = 1, scheduler=None) -> None:
         self.settings = IndexSettings() if settings is None else settings
         self.jobs = check_int(jobs, "jobs", 1)
+        self.scheduler = scheduler
         super().__init__(space, objectives, constraints)
 
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["scheduler"] = None
+        state["jobs"] = 1
+        return state
+
     def index_values(self, X: np.ndarray) -> np.ndarray:
-        res = evaluate_space(self.space, X, self.settings, names=self.needed, jobs=self.jobs)
+        res = evaluate_space(self.space, X, self.settings, names=self.needed, jobs=self.jobs, scheduler=self.scheduler)
         return np.column_stack([res[n] for n in self.needed])
 
     def run_config(self) -> dict[str, Any]:
-        # jobs is left out on purpose: it does not change any result, so a resume may use another
+        # jobs and scheduler are left out on purpose: they do not change any result, so a resume may use others
         return {**super().run_config(), "settings": self.settings.model_dump(mode="json")}
 
 
@@ -287,6 +297,7 @@ def evaluate_space(
     *,
     names: Sequence[str] | None = None,
     jobs: int = 1,
+    scheduler=None,
     on_progress=None,
 ) -> dict[str, np.ndarray]:
     """Full-model indices of free-variable vectors of ``space``.
@@ -299,6 +310,9 @@ def evaluate_space(
     names : sequence of str, optional
         Registered indices to return (default: every one).
     jobs : int
+        Worker processes (1: in this process; more: the process's warm pool).
+    scheduler : Scheduler or str, optional
+        Where the chunks run instead (:mod:`hexaload.execution`). The values do not depend on it.
     on_progress : callable, optional
         Called with the number of designs finished by each task.
 
@@ -310,10 +324,11 @@ def evaluate_space(
     from hexaload.model.evaluate import evaluate_designs
 
     designs, rig_arrays = space.model_inputs(X)
-    n = designs.shape[0]
-    chunk = n if jobs == 1 else max(1, math.ceil(n / (4 * jobs)))
-    return evaluate_designs(designs, space.rig, settings, jobs=jobs, chunk=max(chunk, 1), rig_arrays=rig_arrays,
-                            indices=_index_names() if names is None else tuple(names), on_progress=on_progress)
+    # in this process: one chunk; on workers: balanced chunks (hexaload.execution.balanced_chunks)
+    chunk = max(1, designs.shape[0]) if scheduler is None and jobs == 1 else None
+    return evaluate_designs(designs, space.rig, settings, jobs=jobs, scheduler=scheduler, chunk=chunk,
+                            rig_arrays=rig_arrays, indices=_index_names() if names is None else tuple(names),
+                            on_progress=on_progress)
 
 
 def parse_objectives(table: Mapping[str, Any], *, source: str = "objectives") -> tuple[Objective, ...]:

@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from hexaload.execution import resolve
 from hexaload.io import atomic_write_text, progress, read_numeric_csv, table_to_markdown, write_csv
 from hexaload.io.jsonio import dumps
 from hexaload.model.design_space import DesignSpace
@@ -157,7 +158,7 @@ def read_study_table(path: str | Path, space: DesignSpace) -> tuple[np.ndarray, 
 
 
 def sample_study(study: Study, *, n: int | None = None, seed: int | None = None, settings: IndexSettings | None = None,
-                 jobs: int = 1, show_progress: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+                 jobs: int = 1, scheduler=None, show_progress: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """A Latin hypercube over the study's free variables, every index by the full model.
 
     ``n`` and ``seed`` default to the study's ``search.samples`` and ``study.seed``.
@@ -166,7 +167,7 @@ def sample_study(study: Study, *, n: int | None = None, seed: int | None = None,
     seed = study.info.seed if seed is None else check_int(seed, "seed", 0)
     X = study.space.lhs(n, seed)
     with progress("sampling the design space (full model)", X.shape[0], enabled=show_progress) as bar:
-        values = evaluate_space(study.space, X, settings, jobs=jobs, on_progress=bar.advance)
+        values = evaluate_space(study.space, X, settings, jobs=jobs, scheduler=scheduler, on_progress=bar.advance)
     return X, values
 
 
@@ -204,7 +205,7 @@ class SurrogateFit:
 
 
 def fit_study_surrogates(study: Study, X: np.ndarray, values: dict[str, np.ndarray], *, jobs: int = 1,
-                         info: dict[str, Any] | None = None) -> SurrogateFit:
+                         scheduler=None, info: dict[str, Any] | None = None) -> SurrogateFit:
     """One MARS per objective and constrained index on the rows whose indices are all defined."""
     outputs = study.surrogate_outputs()
     Y = np.column_stack([values[o] for o in outputs])
@@ -215,20 +216,23 @@ def fit_study_surrogates(study: Study, X: np.ndarray, values: dict[str, np.ndarr
             f"only {int(ok.sum())} of {len(ok)} designs have defined indices; the surrogates need at least "
             f"{need} (widen the design space or change the rig)"
         )
-    models = fit_surrogates(X[ok], Y[ok], degree=study.search.degree, jobs=jobs, inputs=study.space.free,
+    models = fit_surrogates(X[ok], Y[ok], degree=study.search.degree, jobs=jobs, scheduler=scheduler,
+                            inputs=study.space.free,
                             outputs=outputs, info={"rows": int(ok.sum()), **(info or {})})
     cv = cross_validate(X[ok], Y[ok], degree=study.search.degree, folds=study.search.folds, seed=0, jobs=jobs,
-                        inputs=study.space.free, outputs=outputs)
+                        scheduler=scheduler, inputs=study.space.free, outputs=outputs)
     importance = {o: np.asarray(models.models[o].importance("gcv"), dtype=float) for o in outputs}
     return SurrogateFit(models, {o: cv.metrics[o] for o in outputs}, importance, int((~ok).sum()))
 
 
 def study_problem(study: Study, surrogates: SurrogateSet | None = None, *, settings: IndexSettings | None = None,
-                  jobs: int = 1):
-    """The study's pymoo problem: on ``surrogates`` if given, else on the full model."""
+                  jobs: int = 1, scheduler=None):
+    """The study's pymoo problem: on ``surrogates`` if given, else on the full model (evaluated
+    in ``jobs`` processes or on ``scheduler``)."""
     if surrogates is not None:
         return DesignSurrogateProblem(study.space, study.objectives, study.constraints, surrogates)
-    return DesignFullModelProblem(study.space, study.objectives, study.constraints, settings=settings, jobs=jobs)
+    return DesignFullModelProblem(study.space, study.objectives, study.constraints, settings=settings, jobs=jobs,
+                                  scheduler=scheduler)
 
 
 def study_eta(study: Study, importance: dict[str, np.ndarray] | None) -> tuple[np.ndarray, dict[str, Any]]:
@@ -386,14 +390,14 @@ class _Context:
     study: Study
     out: Path
     settings: IndexSettings
-    jobs: int
+    scheduler: Any
     show_progress: bool
     results: dict[str, Any] = field(default_factory=dict)
 
 
 def _stage_samples(ctx: _Context) -> dict[str, Any]:
     st = ctx.study
-    X, values = sample_study(st, settings=ctx.settings, jobs=ctx.jobs, show_progress=ctx.show_progress)
+    X, values = sample_study(st, settings=ctx.settings, scheduler=ctx.scheduler, show_progress=ctx.show_progress)
     write_csv(ctx.out / "01_samples" / "samples.csv", study_table(st.space, X, values, extra={"sample": np.arange(X.shape[0])}))
     undefined = int((~np.isfinite(np.column_stack([values[n] for n in st.surrogate_outputs()]))).any(axis=1).sum())
     return {"n": int(X.shape[0]), "seed": st.info.seed, "undefined_rows": undefined}
@@ -409,6 +413,7 @@ def optimisation_rounds(
     seed: int | None = None,
     settings: IndexSettings | None = None,
     jobs: int = 1,
+    scheduler=None,
     show_progress: bool = False,
     command: str = "design",
 ) -> dict[str, Any]:
@@ -426,6 +431,9 @@ def optimisation_rounds(
         Number of rounds (default: 1 + ``search.refine_rounds``; always 1 on the full model).
     seed : int, optional
         NSGA-II of round k uses ``seed + k`` (default the study's seed).
+    jobs, scheduler
+        Where the full-model evaluations and the fits run (:mod:`hexaload.execution`); the
+        results do not depend on it.
 
     Returns
     -------
@@ -456,7 +464,7 @@ def optimisation_rounds(
                 continue
             summary: dict[str, Any] = {"round": rnd, "rows_fitted": int(X.shape[0])}
             if surrogate:
-                fit = fit_study_surrogates(st, X, values, jobs=jobs, info={"design_round": rnd})
+                fit = fit_study_surrogates(st, X, values, jobs=jobs, scheduler=scheduler, info={"design_round": rnd})
                 fit.write(folder / "surrogates")
                 summary["rows_undefined"] = fit.rows_undefined
                 summary["cv_r2"] = {k: v["r2"] for k, v in fit.cv.items()}
@@ -465,7 +473,7 @@ def optimisation_rounds(
                     eta, doc = study_eta(st, fit.importance)
                     atomic_write_text(eta_doc_path, dumps(doc, indent=2) + "\n")
             else:
-                problem = study_problem(st, settings=settings, jobs=jobs)
+                problem = study_problem(st, settings=settings, jobs=jobs, scheduler=scheduler)
                 eta, doc = study_eta(st, None)
                 atomic_write_text(eta_doc_path, dumps(doc, indent=2) + "\n")
             res = run_nsga2(
@@ -474,7 +482,7 @@ def optimisation_rounds(
                 extra_config={"kind": "hexaload.design-study", "round": rnd, "study": st.info.name},
             )
             Xf = res.front_X
-            vf = evaluate_space(space, Xf, settings, jobs=jobs)
+            vf = evaluate_space(space, Xf, settings, jobs=jobs, scheduler=scheduler)
             write_csv(folder / "front_full.csv", study_table(space, Xf, vf))
             ver = verify_designs(st, vf)
             summary.update({
@@ -498,7 +506,7 @@ def optimisation_rounds(
 
 def _stage_rounds(ctx: _Context) -> dict[str, Any]:
     X, values = read_study_table(ctx.out / "01_samples" / "samples.csv", ctx.study.space)
-    return optimisation_rounds(ctx.study, X, values, ctx.out / "02_rounds", settings=ctx.settings, jobs=ctx.jobs,
+    return optimisation_rounds(ctx.study, X, values, ctx.out / "02_rounds", settings=ctx.settings, scheduler=ctx.scheduler,
                                show_progress=ctx.show_progress)
 
 
@@ -561,6 +569,7 @@ def run_design_study(
     *,
     settings: IndexSettings | None = None,
     jobs: int = 1,
+    scheduler=None,
     show_progress: bool = True,
     on_stage: Callable[[str, str], None] | None = None,
 ) -> DesignResult:
@@ -574,7 +583,11 @@ def run_design_study(
     settings : IndexSettings, optional
         Accuracy of the full model (default: the SPEC's).
     jobs : int
-        Worker processes of the full-model evaluations and the fits.
+        Worker processes of the full-model evaluations and the fits (one warm pool).
+    scheduler : Scheduler or str, optional
+        Where they run instead (:mod:`hexaload.execution`: ``"local:N"``, ``"dask-local:N"``,
+        ``"tcp://HOST:PORT"``). Not part of the study's settings: a study resumes on another
+        scheduler with the same files.
     on_stage : callable, optional
         ``on_stage(name, "start" | "done" | "skip")``.
     """
@@ -582,10 +595,11 @@ def run_design_study(
     settings = IndexSettings() if settings is None else settings
     out = Path(out)
     with output_guard(out, kind="design", check_run_folders=False):
-        return _run_design_study(study, out, settings, jobs, show_progress, on_stage)
+        with resolve(scheduler, jobs) as sched:
+            return _run_design_study(study, out, settings, sched, show_progress, on_stage)
 
 
-def _run_design_study(study, out: Path, settings, jobs, show_progress, on_stage) -> DesignResult:
+def _run_design_study(study, out: Path, settings, scheduler, show_progress, on_stage) -> DesignResult:
     out.mkdir(parents=True, exist_ok=True)
     log = StepLog(out / STATUS, steps_key="stages")
     config = {"study": study.settings_record(), "index_settings": settings.model_dump(mode="json")}
@@ -596,7 +610,7 @@ def _run_design_study(study, out: Path, settings, jobs, show_progress, on_stage)
     import tomli_w
 
     atomic_write_text(out / "study.toml", tomli_w.dumps(study.document))
-    ctx = _Context(study, out, settings, jobs, show_progress)
+    ctx = _Context(study, out, settings, scheduler, show_progress)
     for name in DESIGN_STAGES:
         if log.done(name):
             ctx.results[name] = log.result(name)

@@ -191,17 +191,19 @@ def cross_validate(
     folds: int = 10,
     seed: int = 0,
     jobs: int = 1,
+    scheduler=None,
     mars_params: dict[str, Any] | None = None,
     on_progress: Callable[[int], None] | None = None,
     inputs=GENE_NAMES,
     outputs=None,
 ) -> CVResult:
-    """k-fold cross-validation of a MARS per objective column of ``Y`` (see the module docstring).
+    """k-fold cross-validation of a MARS per objective column of ``Y`` (see the module docstring);
+    the fits run in ``jobs`` processes or on ``scheduler`` (:mod:`hexaload.execution`).
 
     ``inputs`` names the columns of ``X`` (default the five genes); ``outputs`` the columns of
     ``Y`` (default :data:`OBJECTIVES` for three columns, else ``"0"``, ``"1"``, ...).
     """
-    from hexaload.parallel import map_tasks
+    from hexaload.execution import map_tasks
 
     X = np.asarray(X, dtype=float)
     Y = np.asarray(Y, dtype=float).reshape(X.shape[0], -1)
@@ -217,7 +219,7 @@ def cross_validate(
             tasks.append((X[train], Y[train, j], params, X[test], tuple(inputs)))
             keys.append((j, k))
     done = None if on_progress is None else (lambda _t, _r: on_progress(1))
-    results = map_tasks(_fit_task, tasks, jobs=jobs, on_done=done)
+    results = map_tasks(_fit_task, tasks, jobs=jobs, scheduler=scheduler, on_done=done)
     if outputs is None:
         outputs = OBJECTIVES if Y.shape[1] == len(OBJECTIVES) else tuple(str(j) for j in range(Y.shape[1]))
     if len(outputs) != Y.shape[1]:
@@ -257,13 +259,15 @@ def fit_surrogates(
     *,
     degree: int = 2,
     jobs: int = 1,
+    scheduler=None,
     mars_params: dict[str, Any] | None = None,
     info: dict[str, Any] | None = None,
     on_progress: Callable[[int], None] | None = None,
     inputs=GENE_NAMES,
     outputs=OBJECTIVES,
 ) -> SurrogateSet:
-    """One MARS per column of ``Y`` on all rows of ``X``.
+    """One MARS per column of ``Y`` on all rows of ``X``; the fits run in ``jobs`` processes or on
+    ``scheduler`` (:mod:`hexaload.execution`).
 
     Parameters
     ----------
@@ -272,7 +276,7 @@ def fit_surrogates(
     inputs, outputs : sequence of str
         Names of the columns (default: the five genes; the paper's three objectives).
     """
-    from hexaload.parallel import map_tasks
+    from hexaload.execution import map_tasks
 
     X = np.asarray(X, dtype=float)
     Y = np.asarray(Y, dtype=float)
@@ -284,7 +288,7 @@ def fit_surrogates(
     params = mars_parameters(degree, mars_params)
     tasks = [(X, Y[:, j], params, None, inputs) for j in range(len(outputs))]
     done = None if on_progress is None else (lambda _t, _r: on_progress(1))
-    results = map_tasks(_fit_task, tasks, jobs=jobs, on_done=done)
+    results = map_tasks(_fit_task, tasks, jobs=jobs, scheduler=scheduler, on_done=done)
     return SurrogateSet({o: m for o, (m, _) in zip(outputs, results, strict=True)}, info=dict(info or {}), inputs=inputs)
 
 
