@@ -125,7 +125,9 @@ class _PerGenerationPool:
 
         n = X.shape[0]
         chunk = max(1, math.ceil(n / (4 * self.jobs)))
-        tasks = [(X[i : i + chunk], rig, settings) for i in range(0, n, chunk)]
+        from hexaload.model.vocabulary import INDEX_NAMES
+
+        tasks = [(X[i : i + chunk], rig, settings, {}, INDEX_NAMES) for i in range(0, n, chunk)]
         with ProcessPoolExecutor(self.jobs, mp_context=mp.get_context("fork"), initializer=threadpool_limits,
                                  initargs=(1,)) as pool:  # fmt: skip
             parts = list(pool.map(_old_chunk, tasks))

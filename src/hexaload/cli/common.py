@@ -160,8 +160,10 @@ def open_scheduler(
         raise SchedulerError("jobs", f"give either --jobs or --scheduler/--scheduler-file, not both (--jobs {jobs})")
     spec = parse_scheduler(scheduler, scheduler_file=scheduler_file, jobs=None if scheduler or scheduler_file else jobs)
     sched = Scheduler(spec, dashboard=dashboard)
-    if spec.is_dask:  # connect now: an unreachable cluster is reported before any work starts
-        sched.start()
+    # start now: an unreachable cluster is reported before any work starts, and local workers
+    # get ready while the command reads its inputs
+    sched.start()
+    if spec.is_dask:
         if dashboard and spec.kind == "dask-local":
             typer.echo(f"Dask dashboard: {sched.dashboard_link()}", err=True)
     return sched

@@ -36,8 +36,10 @@ __all__ = ["DEFAULT_RETRIES", "LocalPool", "available_cpus", "default_start_meth
 
 #: How often a task whose worker died is run again before the map fails.
 DEFAULT_RETRIES = 2
-#: Modules the fork server imports once, so that forked workers start warm.
-FORKSERVER_PRELOAD = ("hexaload.execution._forkserver_init", "numpy", "hexaload.model.evaluate")
+#: Modules the fork server imports once, so that forked workers start warm (the last one loads
+#: the compiled index kernel, see :mod:`hexaload.model._warm_kernel`).
+FORKSERVER_PRELOAD = ("hexaload.execution._forkserver_init", "numpy", "hexaload.model.evaluate",
+                      "hexaload.model._warm_kernel")
 
 
 def available_cpus() -> int:
@@ -199,6 +201,12 @@ class LocalPool:
         self.start_method = start_method or default_start_method()
         self.retries = int(retries)
         self._ctx = _context(self.start_method)
+        if self.start_method == "forkserver":
+            # the fork server starts now and preloads while this process goes on; the first
+            # worker is then forked at once
+            from multiprocessing import forkserver
+
+            forkserver.ensure_running()
         self._slots = [_Slot(self._ctx, os.getpid()) for _ in range(self.workers)]
         self._closed = False
 
