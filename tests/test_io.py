@@ -7,8 +7,11 @@ import os
 import stat
 import time
 
+import hypothesis.extra.numpy as hnp
+import hypothesis.strategies as st
 import numpy as np
 import pytest
+from hypothesis import given, settings
 
 from hexaload.execution import map_tasks
 from hexaload.io import (
@@ -106,3 +109,25 @@ def test_map_tasks_stops_early_when_on_done_fails():
         map_tasks(_slow, range(40), jobs=2, on_done=fail)
     # 40 tasks of 0.2 s on 2 workers would take 4 s; the queue is cancelled after the first
     assert time.perf_counter() - t0 < 2.5
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    hnp.arrays(
+        dtype=st.sampled_from([np.float64, np.float32, np.int64, np.uint8, np.bool_]),
+        shape=st.integers(0, 40),
+        elements=None,
+    ),
+    st.sampled_from([6, 17]),
+)
+def test_csv_columns_are_written_as_the_cell_by_cell_format(tmp_path_factory, values, digits):
+    """The column-wise conversion of numeric arrays writes exactly what format_number writes
+    cell by cell (NaN, infinities, signed zeros, subnormals, integers, booleans)."""
+    from hexaload.io.tables import format_number
+
+    path = tmp_path_factory.mktemp("csv") / "t.csv"
+    write_csv(path, {"a": values, "b": list(values.tolist())}, digits=digits)
+    lines = path.read_text(encoding="utf-8").splitlines()
+    expected = [format_number(v, digits) for v in values.tolist()]
+    assert lines[0] == "a,b"
+    assert lines[1:] == [f"{e},{e}" for e in expected]

@@ -141,7 +141,7 @@ def test_optimize_survives_sigterm_and_sigkill_and_resumes_on_another_scheduler(
     run_scheme(FullModelProblem(jobs=2), load_scheme("unweighted"), tmp_path / "reference", seed=5, pop_size=pop,
                n_gen=gen, show_progress=False)  # fmt: skip
     args = ["optimize", "--model", "full", "--scheme", "unweighted", "--seed", 5, "--pop", pop, "--gen", gen,
-            "--out", "run", "-q"]  # fmt: skip
+            "--out", "run", "--checkpoint-every", 0, "-q"]  # fmt: skip
     run = tmp_path / "run"
     proc = _start([*args, "--jobs", 2], tmp_path)
     _wait_until(proc, lambda: _generation(run) >= 3, "generation 3")

@@ -28,7 +28,7 @@ def register(app: typer.Typer) -> None:
         scheme: str = typer.Option("gsi", "--scheme", help="Weighting scheme: unweighted, gsi, wsi or gli."),
         model: str = typer.Option("surrogate", "--model", help="Objectives from the 'surrogate' or the 'full' model."),
         seed: int = typer.Option(..., "--seed", min=0, help="Seed of the algorithm's generator."),
-        out: Path = typer.Option(..., "--out", help="Run folder (created; checkpointed every generation)."),
+        out: Path = typer.Option(..., "--out", help="Run folder (created; checkpointed as it runs)."),
         pop: int = typer.Option(200, "--pop", min=2, help="Population size."),
         gen: int = typer.Option(100, "--gen", min=1, help="Generations (1 = the initial population)."),
         models: Path | None = typer.Option(
@@ -43,6 +43,9 @@ def register(app: typer.Typer) -> None:
         scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
         dashboard: bool = DASHBOARD_OPTION,
         resume: bool = typer.Option(False, "--resume", help="Continue the run checkpointed in --out."),
+        checkpoint_every: float = typer.Option(
+            2.0, "--checkpoint-every", help="Longest time between two checkpoints, s (0: every generation)."
+        ),
         wsi_min: float = typer.Option(25.0, "--wsi-min", help="Constraint WSI >= this, deg."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
@@ -62,7 +65,8 @@ def register(app: typer.Typer) -> None:
             guard_output(out, kind="optimize", inputs={"models": models, "eta_file": eta, **({} if study in BUILTIN_STUDIES else {"study": Path(study)})})
             with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
                 optimize_with_study(study, models=models if model == "surrogate" else None, eta=eta, seed=seed,
-                                    out=out, pop=pop, gen=gen, scheduler=sched, resume=resume, quiet=quiet)
+                                    out=out, pop=pop, gen=gen, scheduler=sched, resume=resume, quiet=quiet,
+                                    checkpoint_seconds=checkpoint_every)
             return
         check_option(model, "model", MODEL_SOURCES)
         guard_output(out, kind="optimize", inputs={"models": models, "eta_file": eta, "rig": rig})
@@ -106,6 +110,7 @@ def register(app: typer.Typer) -> None:
                 resume=resume,
                 callback=report,
                 show_progress=not quiet,
+                checkpoint_seconds=checkpoint_every,
             )
         front = result.front_objectives
         feasible = bool((result.CV[result.front] <= 0).all()) if len(result.front) else False

@@ -85,6 +85,7 @@ PARAMETER_FLAGS: dict[str, str] = {
     "n_gen_max": "--gen",
     "samples": "--samples",
     "port": "--port",
+    "checkpoint_seconds": "--checkpoint-every",
     "scheduler": "--scheduler",
     "scheduler_file": "--scheduler-file",
 }

@@ -104,7 +104,7 @@ def _study_eta_file(path: Path, free: tuple[str, ...]) -> np.ndarray:
 
 
 def optimize_with_study(study: str, *, models: Path | None, eta: Path | None, seed: int, out: Path, pop: int | None,
-                        gen: int | None, scheduler, resume: bool, quiet: bool) -> None:
+                        gen: int | None, scheduler, resume: bool, quiet: bool, checkpoint_seconds: float = 2.0) -> None:
     """``optimize --study``: NSGA-II on the study's surrogates (``models``) or its full model."""
     from hexaload.runs.nsga2 import run_nsga2
     from hexaload.studies.design import study_eta, study_problem
@@ -123,7 +123,7 @@ def optimize_with_study(study: str, *, models: Path | None, eta: Path | None, se
     pop = st.search.pop if pop is None else pop
     gen = st.search.gen if gen is None else gen
     res = run_nsga2(problem, out, seed=seed, pop_size=pop, n_gen=gen, eta_c=eta_vec, eta_m=eta_vec, resume=resume,
-                    show_progress=not quiet, command="optimize",
+                    show_progress=not quiet, command="optimize", checkpoint_seconds=checkpoint_seconds,
                     extra_config={"kind": "hexaload.design-study", "study": st.info.name, "model": problem.source,
                                   "source": st.source})
     feasible = int((res.CV[res.front] <= 0).sum())

@@ -33,18 +33,33 @@ def format_number(x: Any, digits: int = 6) -> str:
     return repr(x) if digits >= 17 else f"{x:.{digits}g}"
 
 
+def _column_text(values: Any, digits: int) -> list[str]:
+    """The cells of one column as :func:`format_number` writes them; arrays of one numeric kind
+    are converted column-wise (the hot path of run folders), anything else cell by cell."""
+    if isinstance(values, np.ndarray) and values.ndim == 1:
+        kind = values.dtype.kind
+        if kind == "f":
+            # repr and the g format write nan, inf and -inf as format_number does
+            return list(map(repr, values.tolist())) if digits >= 17 else [f"{x:.{digits}g}" for x in values.tolist()]
+        if kind in "iu":
+            return list(map(str, values.tolist()))
+        if kind == "b":
+            return ["true" if x else "false" for x in values.tolist()]
+    seq = values if isinstance(values, list) else np.asarray(values).tolist()
+    return [format_number(v, digits) for v in seq]
+
+
 def write_csv(path: str | Path, columns: Mapping[str, Sequence[Any]], *, digits: int = 17) -> Path:
     """Write equal-length columns as CSV atomically (floats round-trip exactly by default)."""
     names = list(columns)
-    cols = [list(np.asarray(columns[n]).tolist()) if not isinstance(columns[n], list) else columns[n] for n in names]
+    cols = [_column_text(columns[n], digits) for n in names]
     lengths = {len(c) for c in cols}
     if len(lengths) > 1:
         raise ValueError(f"columns of unequal length: {dict(zip(names, map(len, cols), strict=True))}")
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(names)
-    for row in zip(*cols, strict=True):
-        w.writerow([format_number(v, digits) for v in row])
+    w.writerows(zip(*cols, strict=True))
     return atomic_write_text(path, buf.getvalue())
 
 

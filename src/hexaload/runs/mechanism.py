@@ -23,7 +23,7 @@ from hexaload.optimisation.schemes import SCHEME_LABELS, Scheme
 from hexaload.runs.checkpoint import load_checkpoint
 from hexaload.runs.fronts import FrontTable, read_front
 from hexaload.runs.metadata import read_run_info
-from hexaload.runs.nsga2 import PreparedRun, prepare_nsga2, run_nsga2
+from hexaload.runs.nsga2 import CHECKPOINT_SECONDS, PreparedRun, prepare_nsga2, run_nsga2
 from hexaload.validation import check_type, plain
 
 __all__ = ["RUN_KIND", "RunFront", "check_front_is_final", "prepare_scheme", "read_run_front", "run_scheme", "scheme_config"]
@@ -61,6 +61,7 @@ def run_scheme(
     callback: Callable[[GenerationReport], None] | None = None,
     show_progress: bool = True,
     command: str = "optimize",
+    checkpoint_seconds: float = CHECKPOINT_SECONDS,
 ) -> RunResult:
     """NSGA-II on ``problem`` with the scheme's per-gene η for SBX and PM.
 
@@ -71,7 +72,7 @@ def run_scheme(
     scheme : Scheme
     out_dir : path
         The run folder (see :func:`run_nsga2`).
-    seed, pop_size, n_gen, resume, callback, show_progress, command
+    seed, pop_size, n_gen, resume, callback, show_progress, command, checkpoint_seconds
         As :func:`run_nsga2` (paper: 200 × 100; ``p_c = 0.9``, ``p_m = 1/5``).
     rig : Rig, optional
         The rig the designs are for, recorded for the full-model verification of
@@ -96,6 +97,7 @@ def run_scheme(
         show_progress=show_progress,
         command=command,
         extra_config=extra,
+        checkpoint_seconds=checkpoint_seconds,
     )
 
 

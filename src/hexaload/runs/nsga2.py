@@ -1,7 +1,7 @@
 """A resumable NSGA-II run folder: the in-memory :class:`~hexaload.optimisation.nsga2.NSGA2Run`
-with a recorder that checkpoints every generation.
+with a recorder that checkpoints it as it runs.
 
-After every generation the run folder receives (all atomic writes, no pickle)::
+The run folder receives (all atomic writes, no pickle)::
 
     run.json                         config, seed, versions (hexaload.runs.metadata)
     generations.csv                  one row per generation (n_eval, feasibility, best values)
@@ -10,8 +10,11 @@ After every generation the run folder receives (all atomic writes, no pickle)::
     checkpoint/state.json            generation, n_eval, generator state, config fingerprint
     front.csv                        the final non-dominated feasible set (at the end)
 
-A run interrupted at any point (an exception in a callback, in the problem, Ctrl-C, a killed
-process) is resumed with ``resume=True`` from the last complete checkpoint and reaches exactly
+The generations are written together at most :data:`CHECKPOINT_SECONDS` apart (and at the
+last generation; :class:`RunRecorder`), each generation's history file and ``generations.csv``
+before the checkpoint of the newest. An exception or Ctrl-C writes the generations finished so
+far; a killed process loses at most those of the last interval. A run interrupted at any point
+is resumed with ``resume=True`` from the last complete checkpoint and reaches exactly
 the same result as an uninterrupted run (:meth:`NSGA2Run.restore`).
 
 A run can also be computed elsewhere (a worker process, a Dask worker) and recorded here:
@@ -28,6 +31,7 @@ raw checkpoint reports such objectives with their natural sign.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
 from collections.abc import Callable, Mapping
@@ -47,7 +51,7 @@ from hexaload.runs.fronts import population_columns
 from hexaload.runs.guard import output_guard
 from hexaload.runs.metadata import note_resume, write_run_info
 from hexaload.runs.settings import check_same_settings, normalise, problem_fingerprint
-from hexaload.validation import check_bool
+from hexaload.validation import check_bool, check_real
 
 __all__ = [
     "ComputedRun",
@@ -99,8 +103,20 @@ def _remove_orphans(run_dir: Path) -> None:
             path.unlink(missing_ok=True)
 
 
+#: Seconds between two checkpoints of a running NSGA-II (the last generation, and an interrupted
+#: run's last finished one, are always written).
+CHECKPOINT_SECONDS = 2.0
+
+
 class RunRecorder:
     """The per-generation callback that writes a run folder (history, summary, checkpoint).
+
+    The generations are kept in memory and written together (each generation's history file,
+    ``generations.csv``, then the checkpoint of the newest one) once ``checkpoint_seconds``
+    have passed since the last write, at the last generation, and by :meth:`flush` (an
+    interrupted run). Fast runs (surrogate models) thus write their folder a few times instead
+    of every generation; the folder at the end is the same, and a resume starts from the newest
+    checkpoint, whose generations are all on disk before it.
 
     Parameters
     ----------
@@ -110,27 +126,34 @@ class RunRecorder:
         The run's settings (recorded in every checkpoint).
     summary : list of dict
         Rows of ``generations.csv`` already written (a resumed run).
+    checkpoint_seconds : float
+        Longest wall-clock time between two writes (0: every generation).
     """
 
-    def __init__(self, run_dir: Path, labels: ProblemLabels, config: dict[str, Any], summary: list[dict[str, float]]):
+    def __init__(self, run_dir: Path, labels: ProblemLabels, config: dict[str, Any], summary: list[dict[str, float]],
+                 *, checkpoint_seconds: float = CHECKPOINT_SECONDS):
         self.run_dir = Path(run_dir)
         self.labels = labels
         self.config = config
         self.summary = summary
+        self.checkpoint_seconds = float(checkpoint_seconds)
+        self._pending: list[GenerationReport] = []
+        self._last_write = time.monotonic()
 
     def __call__(self, report: GenerationReport) -> None:
-        state = report.state
-        gen, arrays = report.generation, state.arrays
-        write_csv(self.run_dir / "history" / f"generation_{gen:04d}.csv",
-                  _history_columns(gen, self.labels, arrays, report.CV))
-        self.summary.append(generation_summary(gen, report.n_eval, self.labels, arrays["F"], report.CV))
-        names = list(self.summary[0])
-        write_csv(self.run_dir / "generations.csv", {k: [r[k] for r in self.summary] for k in names})
-        write_checkpoint(self.run_dir, state, self.config, completed=report.last)
+        self._pending.append(report)
+        if report.last or time.monotonic() - self._last_write >= self.checkpoint_seconds:
+            self.flush()
 
     def record_all(self, reports: list[GenerationReport]) -> None:
         """Write the files of several generations at once (a run computed elsewhere): the same
         files as calling the recorder after each, with one summary and one checkpoint write."""
+        self._pending.extend(reports)
+        self.flush()
+
+    def flush(self) -> None:
+        """Write the generations kept in memory: history files, summary, then the checkpoint."""
+        reports, self._pending = self._pending, []
         if not reports:
             return
         for report in reports:
@@ -142,6 +165,7 @@ class RunRecorder:
         write_csv(self.run_dir / "generations.csv", {k: [r[k] for r in self.summary] for k in names})
         last = reports[-1]
         write_checkpoint(self.run_dir, last.state, self.config, completed=last.last)
+        self._last_write = time.monotonic()
 
     def finish(self, result: RunResult) -> None:
         """Write ``front.csv`` of the final population."""
@@ -335,8 +359,9 @@ def run_nsga2(
     labels: ProblemLabels | None = None,
     command: str = "nsga2",
     extra_config: Mapping[str, Any] | None = None,
+    checkpoint_seconds: float = CHECKPOINT_SECONDS,
 ) -> RunResult:
-    """Run (or resume) NSGA-II on ``problem``, checkpointing every generation into ``out_dir``.
+    """Run (or resume) NSGA-II on ``problem``, checkpointed into ``out_dir`` (:class:`RunRecorder`).
 
     Parameters
     ----------
@@ -353,8 +378,9 @@ def run_nsga2(
         the larger ``n_gen`` from the start). Without a checkpoint a new run starts. With
         ``resume=False`` a folder that already holds a checkpoint is refused.
     callback : callable, optional
-        ``callback(report: GenerationReport)`` after each generation has been checkpointed. An
-        exception in it stops the run; the folder can then be resumed from that generation.
+        ``callback(report: GenerationReport)`` after each generation. An exception in it (or an
+        interrupt) stops the run; the generations finished so far are written, so the folder
+        resumes from the last one.
     show_progress : bool
         Show a progress bar (stderr, only on a terminal).
     command : str
@@ -362,6 +388,9 @@ def run_nsga2(
     extra_config : mapping, optional
         JSON-able settings of the caller (scheme, surrogate, ...), recorded in ``run.json`` and
         part of the configuration a resume must match.
+    checkpoint_seconds : float
+        Longest wall-clock time between two writes of the folder (default 2 s; 0: every
+        generation). Not a setting of the run: the files at the end do not depend on it.
 
     Returns
     -------
@@ -373,6 +402,7 @@ def run_nsga2(
         Invalid settings, a problem without bounds, an existing run with ``resume=False``, a
         checkpoint whose configuration differs, or ``n_gen`` below the checkpointed generation.
     """
+    seconds = check_real(checkpoint_seconds, "checkpoint_seconds", 0.0, unit="s")
     # one writer per run folder (re-entered when the command holds it already)
     with output_guard(out_dir, kind=command, check_run_folders=False):
         prepared = prepare_nsga2(
@@ -385,7 +415,8 @@ def run_nsga2(
         if prepared.task.start is not None:
             run.restore(prepared.task.start)
         summary = _open_folder(prepared)
-        recorder = RunRecorder(prepared.run_dir, prepared.labels, prepared.fingerprint, summary)
+        recorder = RunRecorder(prepared.run_dir, prepared.labels, prepared.fingerprint, summary,
+                               checkpoint_seconds=seconds)
         with progress("NSGA-II", total=run.n_gen, enabled=show_progress, completed=run.start) as bar:
 
             def each_generation(report: GenerationReport) -> None:
@@ -394,5 +425,11 @@ def run_nsga2(
                 if callback is not None:
                     callback(report)
 
-            result = run.run(each_generation)
+            try:
+                result = run.run(each_generation)
+            except BaseException:
+                # an interrupt or a failure: keep every generation finished so far for the resume
+                with contextlib.suppress(Exception):
+                    recorder.flush()
+                raise
         return _close_folder(prepared, recorder, result)

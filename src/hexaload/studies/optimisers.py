@@ -43,7 +43,7 @@ records it in the store as it comes back (the same files as a run made here, che
 included), so the study needs no shared file system and an interrupted study keeps every run
 that came back. The problem is sent with each task; a full-model problem evaluates on the
 worker, in-process. In process (the default) the runs are made one after another, NSGA-II
-checkpointed every generation.
+checkpointed as it runs (:class:`hexaload.runs.nsga2.RunRecorder`).
 """
 
 from __future__ import annotations
