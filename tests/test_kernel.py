@@ -115,3 +115,27 @@ def test_first_call_compiles_or_loads_the_cached_kernel():
     x = np.array([300.0, 25.0, 25.0, 0.9, 350.0])
     a, b = compute_indices(x), compute_indices(x)
     assert a.wsi_deg == b.wsi_deg and a.gli == b.gli and a.min_inverse_condition == b.min_inverse_condition
+
+
+def test_kernel_limit_codes_are_those_of_limit_names():
+    from hexaload.model import _kernel
+    from hexaload.model.feasibility import CONSTRAINTS
+    from hexaload.model.indices import LIMIT_NAMES
+
+    assert LIMIT_NAMES[_kernel._CAP] == "psi_search_max"
+    assert LIMIT_NAMES[_kernel._NOHOME] == "no_home_pose"
+    assert CONSTRAINTS[_kernel._SINGULAR] == "singular"
+
+
+def test_the_kernel_is_imported_at_the_first_evaluation_only():
+    """Commands that never evaluate (and the parent of a worker pool) do not import numba."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, hexaload.cli.main, hexaload.model; print('numba' in sys.modules); "
+        "import numpy as np; hexaload.model.compute_indices(np.array([300.0, 25.0, 25.0, 0.9, 350.0])); "
+        "print('numba' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert out.stdout.split() == ["False", "True"]

@@ -240,14 +240,19 @@ class LocalPool:
         running: dict[Future, tuple[int, _Slot]] = {}
         free = list(reversed(slots))
         submitting: _Slot | None = None  # a slot between its submission and its entry in running
+
+        def refill() -> None:
+            nonlocal submitting
+            while queue and free:
+                slot = submitting = free.pop()
+                i = queue.pop()
+                fut = slot.submit(fn, tasks[i])
+                running[fut] = (i, slot)
+                submitting = None
+
         try:
             while queue or running:
-                while queue and free:
-                    slot = submitting = free.pop()
-                    i = queue.pop()
-                    fut = slot.submit(fn, tasks[i])
-                    running[fut] = (i, slot)
-                    submitting = None
+                refill()
                 done, _ = wait(list(running), return_when=FIRST_COMPLETED)
                 for fut in sorted(done, key=lambda f: running[f][0]):
                     i, slot = running.pop(fut)
@@ -277,6 +282,7 @@ class LocalPool:
                             exc.add_note(f"(in hexaload task {names[i]!r})")
                         raise exc
                     free.append(slot)
+                    refill()  # the worker goes on while the result is recorded
                     on_result(i, fut.result())
         except BaseException:
             # a failed task, a failing callback or an interrupt: end the busy workers at once

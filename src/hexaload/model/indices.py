@@ -34,7 +34,6 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from hexaload.model import _kernel
 from hexaload.model.design import Rig
 from hexaload.model.feasibility import CONSTRAINTS
 from hexaload.model.geometry import Mechanism, mechanism
@@ -54,7 +53,15 @@ _CAP = len(CONSTRAINTS)
 _NOHOME = _CAP + 1
 #: Interior sample points per refinement pass of the boundary bracket.
 _SECTIONS = 7
-assert (_kernel._CAP, _kernel._NOHOME, _kernel._SINGULAR) == (_CAP, _NOHOME, CONSTRAINTS.index("singular"))
+
+
+def _compiled():
+    """The compiled kernel, :mod:`hexaload.model._kernel`, imported at the first evaluation:
+    importing numba takes about 0.15 s, which commands that never evaluate (and the parent of a
+    worker pool) need not pay. Its codes are those of :data:`LIMIT_NAMES` (``tests/test_kernel.py``)."""
+    from hexaload.model import _kernel
+
+    return _kernel
 
 
 class IndexSettings(BaseModel):
@@ -207,6 +214,7 @@ def compute_indices(
     shape = mech.batch_shape
     n = int(np.prod(shape, dtype=int))
     phi, wphi, gx, gw, step, n_iter, frac = _search_arrays(st)
+    _kernel = _compiled()
     outf = np.empty((n, _kernel.N_FLOAT_OUT))
     outi = np.empty((n, _kernel.N_INT_OUT), dtype=np.int64)
     A, B, P = _kernel.pack_mechanism(mech)
@@ -265,6 +273,7 @@ def workspace_boundary(design, rig: Rig | None = None, phi=None, settings: Index
         phi = np.deg2rad(np.arange(0.0, 360.0, st.phi_step_deg))
     phi = np.ascontiguousarray(np.asarray(phi, dtype=float).ravel())
     _, _, _, _, step, n_iter, frac = _search_arrays(st)
+    _kernel = _compiled()
     A, B, P = _kernel.pack_mechanism(mech)
     psi_b = np.empty((1, phi.size))
     lim = np.empty((1, phi.size), dtype=np.int64)
@@ -299,6 +308,7 @@ def evaluate_loading_poses(mech: Mechanism, psi, phi) -> tuple[np.ndarray, np.nd
     psi, phi = np.ascontiguousarray(psi), np.ascontiguousarray(phi)
     if psi.ndim != 2 or psi.shape[0] != mech.batch_shape[0]:
         raise ValueError(f"psi and phi must have shape ({mech.batch_shape[0]}, m), got {psi.shape}")
+    _kernel = _compiled()
     A, B, P = _kernel.pack_mechanism(mech)
     code = np.empty(psi.shape, dtype=np.int64)
     leg = np.empty(psi.shape, dtype=np.int64)

@@ -31,25 +31,26 @@ Sampling runs (:mod:`~hexaload.runs.sampling`)
 See ``docs/architecture.md``.
 """
 
-from hexaload.runs.checkpoint import Checkpoint, load_checkpoint
-from hexaload.runs.fronts import FrontTable, population_columns, read_front, read_history
 from hexaload.runs.guard import OutputGuard, output_guard
 from hexaload.runs.lock import OutputLock, output_lock
-from hexaload.runs.mechanism import RunFront, prepare_scheme, read_run_front, run_scheme
 from hexaload.runs.metadata import package_versions, read_run_info, sidecar_path, write_run_info, write_sidecar_info
-from hexaload.runs.nsga2 import (
-    ComputedRun,
-    NSGA2Task,
-    PreparedRun,
-    RunRecorder,
-    compute_nsga2,
-    prepare_nsga2,
-    record_nsga2,
-    run_nsga2,
-)
-from hexaload.runs.sampling import SamplingResult, SamplingRun, sample_designs
 from hexaload.runs.settings import check_same_settings, differences, normalise, problem_fingerprint
 from hexaload.runs.steps import StepLog, read_step, write_step
+
+# The NSGA-II and sampling run folders import the optimisation layer (pymoo) and the surrogate
+# layer; they are loaded on first use, so that a command, or a worker's task, that needs one of
+# them does not import the others (``import hexaload.runs.sampling`` runs this file first).
+_LAZY = {
+    **dict.fromkeys(("Checkpoint", "load_checkpoint"), "hexaload.runs.checkpoint"),
+    **dict.fromkeys(("FrontTable", "population_columns", "read_front", "read_history"), "hexaload.runs.fronts"),
+    **dict.fromkeys(("RunFront", "prepare_scheme", "read_run_front", "run_scheme"), "hexaload.runs.mechanism"),
+    **dict.fromkeys(
+        ("ComputedRun", "NSGA2Task", "PreparedRun", "RunRecorder", "compute_nsga2", "prepare_nsga2",
+         "record_nsga2", "run_nsga2"),
+        "hexaload.runs.nsga2",
+    ),
+    **dict.fromkeys(("SamplingResult", "SamplingRun", "sample_designs"), "hexaload.runs.sampling"),
+}
 
 __all__ = [
     "Checkpoint",
@@ -90,3 +91,11 @@ __all__ = [
     "write_sidecar_info",
     "write_step",
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'hexaload.runs' has no attribute {name!r}")

@@ -19,20 +19,20 @@ Table 1, Figure 5 and Figure 6 are :mod:`hexaload.studies.fit` and
 :mod:`hexaload.studies.sensitivity`; see ``docs/surrogate.md`` and ``docs/mars.md``.
 """
 
-from hexaload.surrogate.eta import eta_document, eta_from_sensitivity, read_eta_file, write_eta_file
-from hexaload.surrogate.fitting import (
-    CVResult,
-    SampleSet,
-    cross_validate,
-    fit_surrogates,
-    fold_indices,
-    holdout_metrics,
-    read_samples,
-)
-from hexaload.surrogate.mars import MARS, NotFittedError
 from hexaload.surrogate.sampling import designs_digest, lhs_designs
-from hexaload.surrogate.sensitivity import mars_importance, rank_genes, sensitivity_vectors, sobol_indices
-from hexaload.surrogate.surrogates import SurrogateSet
+
+# MARS and what builds on it import scipy.linalg; they are loaded on first use, so that a
+# sampling run (``import hexaload.surrogate.sampling`` runs this file first) does not import them.
+_LAZY = {
+    **dict.fromkeys(("eta_document", "eta_from_sensitivity", "read_eta_file", "write_eta_file"), "hexaload.surrogate.eta"),
+    **dict.fromkeys(
+        ("CVResult", "SampleSet", "cross_validate", "fit_surrogates", "fold_indices", "holdout_metrics", "read_samples"),
+        "hexaload.surrogate.fitting",
+    ),
+    **dict.fromkeys(("MARS", "NotFittedError"), "hexaload.surrogate.mars"),
+    **dict.fromkeys(("mars_importance", "rank_genes", "sensitivity_vectors", "sobol_indices"), "hexaload.surrogate.sensitivity"),
+    "SurrogateSet": "hexaload.surrogate.surrogates",
+}
 
 __all__ = [
     "MARS",
@@ -56,3 +56,11 @@ __all__ = [
     "sobol_indices",
     "write_eta_file",
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'hexaload.surrogate' has no attribute {name!r}")
