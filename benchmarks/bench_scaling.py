@@ -1,7 +1,10 @@
 """Benchmark of the execution layer (issue 11, issue 13 item 2): run on purpose, not a test.
 
-    python benchmarks/bench_scaling.py --part pool        # warm worker vs fresh worker, heap settings
+    python benchmarks/bench_scaling.py --part pool        # warm worker vs fresh worker
     python benchmarks/bench_scaling.py --part sample      # hexaload sample --n 1000 per scheduler
+    python benchmarks/bench_scaling.py --part sample --n 4000 --repeat 1
+    python benchmarks/bench_scaling.py --part overhead    # cost of one task; designs/s by chunk size
+    python benchmarks/bench_scaling.py --part projection --table3 STUDY/12_optimisers/indicators.csv
     python benchmarks/bench_scaling.py --part direct      # direct NSGA-II 200 x 100 on the full model
     python benchmarks/bench_scaling.py --part direct --quick
 
@@ -10,6 +13,14 @@ machine is shared). Schedulers: ``local:1`` (in-process), ``local:2`` (the warm 
 ``dask-local:2``; ``direct`` also runs the per-generation pool of hexaload 0.1 (a fork
 ``ProcessPoolExecutor`` started for every population, chunks of ``ceil(n / (4 jobs))``) so the
 gain of the warm pool alone is measured on the same machine at the same time.
+
+``projection`` estimates the paper-scale Table 3 on the full model (8 methods x 10 seeds x 20 000
+evaluations, each run one task) on 2 and on 64 workers from measured costs: the per-design cost
+of the full model in a warm worker while the other worker is busy too (a population at once, and
+one design per call as MOEA/D evaluates), plus each method's own cost per 200 x 100 run, taken
+from a study's Table 3 on the MARS surrogate (``indicators.csv`` of ``hexaload reproduce`` or
+``compare-optimizers``: ``seconds`` per run, where the surrogate's share is small). The runs are
+placed longest first on the least loaded worker (the submission order of the studies).
 """
 
 from __future__ import annotations
@@ -33,7 +44,7 @@ def _load() -> str:
 
 
 # ---------------------------------------------------------------------------------------------
-# pool: per-design cost of a fresh worker, a warm one, and the heap settings
+# pool: per-design cost of the first batch in a fresh worker and of a warm one
 
 
 def _chunk_cost(args):
@@ -49,34 +60,18 @@ def _chunk_cost(args):
     return out
 
 
-def _pool_case(repeat: int) -> None:
-    """One configuration (the environment is read when the fork server starts): print the medians."""
-    import numpy as np
-
+def part_pool(repeat: int) -> None:
     from hexaload.execution import Scheduler
-    from hexaload.model.design import GENE_BOUNDS
 
-    rng = np.random.default_rng(0)
-    X = GENE_BOUNDS[:, 0] + rng.random((25, 5)) * (GENE_BOUNDS[:, 1] - GENE_BOUNDS[:, 0])
+    X = _random_designs(25)
     firsts, warms = [], []
     for _ in range(repeat):
         with Scheduler("local:2") as s:
             costs = s.map(_chunk_cost, [(X, 10), (X, 10)])
         firsts += [c[0] for c in costs]
         warms += [statistics.median(c[3:]) for c in costs]
-    print(f"{1e3 * statistics.median(firsts):.2f} {1e3 * statistics.median(warms):.2f}")
-
-
-def part_pool(repeat: int) -> None:
-    for label, keep in (("heap kept (mallopt)", "1"), ("glibc defaults", "0")):
-        env = {**os.environ, "HEXALOAD_KEEP_HEAP": keep}
-        proc = subprocess.run([sys.executable, __file__, "--part", "pool-case", "--repeat", str(repeat)], env=env,
-                              capture_output=True, text=True)  # fmt: skip
-        if proc.returncode:
-            raise SystemExit(proc.stderr)
-        first, warm = proc.stdout.split()[-2:]
-        print(f"pool, {label}: first batch of 25 designs in a fresh worker {first} ms/design, warm {warm} ms/design "
-              f"({_load()})")  # fmt: skip
+    print(f"pool: first batch of 25 designs in a fresh worker {1e3 * statistics.median(firsts):.2f} ms/design, "
+          f"warm {1e3 * statistics.median(warms):.2f} ms/design (median of {repeat} x 2 workers; {_load()})")  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -84,8 +79,10 @@ def part_pool(repeat: int) -> None:
 
 
 def part_sample(repeat: int, n: int) -> None:
+    import re
+
     for spec in ("local:1", "local:2", "dask-local:2"):
-        times = []
+        times, evaluated = [], []
         for _ in range(repeat):
             with tempfile.TemporaryDirectory(prefix="bench_scaling_") as tmp:
                 t0 = time.perf_counter()
@@ -96,8 +93,125 @@ def part_sample(repeat: int, n: int) -> None:
                 times.append(time.perf_counter() - t0)
                 if proc.returncode:
                     raise SystemExit(proc.stderr)
-        print(f"hexaload sample --n {n} --scheduler {spec}: median {statistics.median(times):.1f} s "
-              f"(runs {', '.join(f'{t:.1f}' for t in times)}; {_load()})")  # fmt: skip
+                # the command reports the evaluation's own time: "(N evaluated in T s, ..."
+                found = re.search(r"evaluated in ([0-9.]+) s", proc.stderr)
+                if found:
+                    evaluated.append(float(found.group(1)))
+        wall = statistics.median(times)
+        rate = f"; {n / statistics.median(evaluated):.0f} designs/s while evaluating" if evaluated else ""
+        print(f"hexaload sample --n {n} --scheduler {spec}: median {wall:.1f} s wall clock, {n / wall:.0f} designs/s"
+              f"{rate} (runs {', '.join(f'{t:.1f}' for t in times)}; {_load()})")  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# overhead: the cost of one task, and designs per second by chunk size
+
+
+def _echo(x):
+    return x
+
+
+def _random_designs(n: int):
+    import numpy as np
+
+    from hexaload.model.design import GENE_BOUNDS
+
+    rng = np.random.default_rng(0)
+    return GENE_BOUNDS[:, 0] + rng.random((n, 5)) * (GENE_BOUNDS[:, 1] - GENE_BOUNDS[:, 0])
+
+
+def part_overhead(repeat: int, n: int) -> None:
+    from hexaload.execution import Scheduler
+    from hexaload.model.evaluate import evaluate_designs
+
+    X = _random_designs(n)
+    for spec in ("local:2", "dask-local:2"):
+        with Scheduler(spec) as s:
+            s.map(_echo, range(8))
+            evaluate_designs(X[:100], scheduler=s)  # workers up, kernel loaded
+            m = 400
+            times = []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                s.map(_echo, range(m))
+                times.append(time.perf_counter() - t0)
+            per = statistics.median(times) / m
+            print(f"{spec}: {m} empty tasks on 2 workers, {1e3 * per:.2f} ms of wall clock per task "
+                  f"(median of {repeat}; {_load()})")  # fmt: skip
+            for chunk in (1, 5, 10, 25, 50, 100, None):
+                times = []
+                for _ in range(repeat):
+                    t0 = time.perf_counter()
+                    evaluate_designs(X, scheduler=s, chunk=chunk)
+                    times.append(time.perf_counter() - t0)
+                label = "balanced (default)" if chunk is None else f"{chunk:>3}"
+                print(f"{spec}: {n} designs, chunk {label}: {n / statistics.median(times):.0f} designs/s "
+                      f"(median of {repeat}; {_load()})")  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# projection: the paper-scale Table 3 on the full model
+
+
+def _per_design_costs(args):
+    """Seconds per design in this worker: a population of ``n`` at once, and one design per call."""
+    X, repeats = args
+    from hexaload.model.indices import compute_indices
+
+    batch, single = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        compute_indices(X)
+        batch.append((time.perf_counter() - t0) / X.shape[0])
+        t0 = time.perf_counter()
+        for x in X[:50]:
+            compute_indices(x)
+        single.append((time.perf_counter() - t0) / 50)
+    return statistics.median(batch[1:]), statistics.median(single[1:])
+
+
+def _makespan(durations: list[float], workers: int) -> float:
+    """Longest first, each on the least loaded worker."""
+    loads = [0.0] * workers
+    for d in sorted(durations, reverse=True):
+        i = loads.index(min(loads))
+        loads[i] += d
+    return max(loads)
+
+
+def part_projection(table3: Path, repeat: int) -> None:
+    import csv
+
+    from hexaload.execution import Scheduler
+
+    with Scheduler("local:2") as s:
+        costs = s.map(_per_design_costs, [(_random_designs(200), max(3, repeat + 1))] * 2)
+    c_batch = statistics.median(c[0] for c in costs)
+    c_single = statistics.median(c[1] for c in costs)
+    print(f"full model in a warm worker, the other one busy too: {1e3 * c_batch:.2f} ms per design in a population "
+          f"of 200, {1e3 * c_single:.2f} ms one design per call ({_load()})")  # fmt: skip
+    rows = list(csv.DictReader(table3.open(encoding="utf-8")))
+    own: dict[str, list[float]] = {}
+    evals: dict[str, float] = {}
+    for r in rows:
+        own.setdefault(r["method"], []).append(float(r["seconds"]))
+        evals[r["method"]] = float(r["n_eval"])
+    n_eval, seeds = 20000, 10
+    runs = []
+    print(f"{'method':<18} own cost of a run on the surrogate (median of {len(next(iter(own.values())))}) "
+          f"-> a run on the full model, {n_eval} evaluations")  # fmt: skip
+    for method, secs in own.items():
+        base = statistics.median(secs) * n_eval / evals[method]
+        c = c_single if method == "moead" else c_batch
+        run = base + n_eval * c
+        runs += [run] * seeds
+        print(f"{method:<18} {base:6.2f} s -> {run:6.1f} s")
+    total = sum(runs)
+    print(f"{len(own)} methods x {seeds} seeds: {total:.0f} s on one core ({total / 60:.1f} min)")
+    for w in (2, 64):
+        ms = _makespan(runs, w)
+        print(f"  on {w} workers (longest first): {ms:.0f} s ({ms / 60:.1f} min); "
+              f"all work / workers {total / w:.0f} s")  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -175,18 +289,23 @@ def part_direct(repeat: int, pop: int, gen: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--part", choices=("pool", "pool-case", "sample", "direct"), required=True)
+    ap.add_argument("--part", choices=("pool", "sample", "overhead", "projection", "direct"), required=True)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--n", type=int, default=None, help="designs of the sample and overhead parts (1000)")
+    ap.add_argument("--table3", type=Path, help="projection: indicators.csv of a Table 3 study")
     ap.add_argument("--quick", action="store_true", help="small sizes, to check the script")
     a = ap.parse_args()
-    if a.part == "pool-case":
-        _pool_case(a.repeat)
-        return
     print(f"{os.cpu_count()} CPUs, Python {sys.version.split()[0]}")
     if a.part == "pool":
         part_pool(a.repeat)
     elif a.part == "sample":
-        part_sample(a.repeat, 100 if a.quick else 1000)
+        part_sample(a.repeat, a.n or (100 if a.quick else 1000))
+    elif a.part == "overhead":
+        part_overhead(a.repeat, a.n or (200 if a.quick else 1000))
+    elif a.part == "projection":
+        if a.table3 is None:
+            raise SystemExit("--part projection needs --table3 STUDY/12_optimisers/indicators.csv")
+        part_projection(a.table3, a.repeat)
     else:
         part_direct(a.repeat, *((40, 6) if a.quick else (200, 100)))
 

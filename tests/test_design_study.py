@@ -212,11 +212,11 @@ def test_design_pipeline_selects_a_verified_design_and_resumes(tmp_path):
 
 
 @pytest.mark.slow
-def test_design_infeasible_study_says_so_and_exits_3(tmp_path):
+def test_design_infeasible_study_says_so_and_exits_4(tmp_path):
     (tmp_path / "s.toml").write_text(SMALL.format(wsi_min=80.0).replace("refine_rounds = 1", "refine_rounds = 0"),
                                      encoding="utf-8")
     r = run_cli("design", "--study", "s.toml", "--out", "run", "-q", cwd=tmp_path)
-    assert r.returncode == 3, r.stderr
+    assert r.returncode == 4, r.stderr
     assert "wsi_deg >= 80" in r.stderr
     sel = json.loads((tmp_path / "run" / "selected.json").read_text())
     assert sel["status"] == "no design meets every constraint" and sel["selected"] is None

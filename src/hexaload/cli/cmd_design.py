@@ -1,7 +1,8 @@
 """``hexaload design``: the designer's whole pipeline on a study file (resumable, stage by stage).
 
-Exit codes: 0 a design was selected; 3 no design of the final front meets every constraint
-(``selected.json`` says which constraint binds most often); 1 interrupted; 2 bad input.
+Exit codes: 0 a design was selected; 4 (``EXIT_NO_FEASIBLE``) no design of the final front meets
+every constraint (``selected.json`` says which constraint binds most often); 2 bad input; 1 a task
+failed; 130/143 interrupted (Ctrl-C/SIGTERM; run it again to resume).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import typer
 
 from hexaload.cli.common import (
     DASHBOARD_OPTION,
+    EXIT_NO_FEASIBLE,
     JOBS_OPTION,
     QUIET_OPTION,
     SCHEDULER_FILE_OPTION,
@@ -19,9 +21,6 @@ from hexaload.cli.common import (
     guard_output,
     open_scheduler,
 )
-
-#: Exit code when no design meets every constraint.
-EXIT_NO_FEASIBLE = 3
 
 
 def register(app: typer.Typer) -> None:

@@ -22,6 +22,10 @@ from hexaload.validation import ParameterError
 __all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "guard_output", "load_rig", "open_scheduler", "parse_float_list",
            "release_outputs", "write_report_html"]
 
+#: Exit code of ``design`` and ``select --study`` when no design meets every constraint (the
+#: others: 0 done, 1 a task failed, 2 bad input, 3 an internal error, 130/143 interrupted).
+EXIT_NO_FEASIBLE = 4
+
 RIG_OPTION = typer.Option(None, "--rig", help="TOML file with a \\[rig] table overriding the default rig.")
 JOBS_OPTION = typer.Option(1, "--jobs", "-j", min=1, help="Worker processes (the same as --scheduler local:N).")
 QUIET_OPTION = typer.Option(False, "--quiet", "-q", help="No progress bar.")

@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import typer
 
+from hexaload.cli.common import EXIT_NO_FEASIBLE
+
 __all__ = [
     "fit_with_study",
     "optimize_with_study",
@@ -181,7 +183,7 @@ def select_with_study(study: str, *, run: Path, out: Path, jobs: int) -> int:
     if doc["status"] != "selected":
         typer.echo(f"no front point meets every constraint under the full model; most often violated: "
                    f"{doc['most_violated_constraint']}; written to {out}", err=True)
-        return 3
+        return EXIT_NO_FEASIBLE
     typer.echo(f"selected ({doc['rule']}): " + ", ".join(f"{k} {v:.4g}" for k, v in doc["variables"].items())
                + f"; {int(ver.feasible.sum())} of {len(X)} front points meet every constraint; written to {out}")
     return 0

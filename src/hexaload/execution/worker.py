@@ -6,11 +6,6 @@ A worker (a process of a ``local:N`` pool or a Dask worker)
   matrix operations, and a worker is one of several on the machine;
 * marks itself as a worker (:func:`in_worker`), so a task that would map further tasks runs them
   in-process: workers never start pools of their own;
-* keeps large temporaries (glibc ``mallopt``): the index search allocates and frees arrays of a
-  few MiB per design batch; glibc's defaults return them to the kernel on every ``free`` (an
-  ``mmap``/``munmap`` pair and fresh page faults each call). The worker raises the mmap and
-  trim thresholds (:data:`MALLOC_MMAP_THRESHOLD`, :data:`MALLOC_TRIM_THRESHOLD`) so freed memory
-  stays in the heap for the next batch;
 * ignores Ctrl-C (SIGINT goes to the whole foreground process group; the parent handles it and
   ends the workers), except on an existing Dask cluster, whose workers keep their own handling;
 * dies with its parent (:func:`watch_parent`).
@@ -36,8 +31,6 @@ import time
 from typing import Any
 
 __all__ = [
-    "MALLOC_MMAP_THRESHOLD",
-    "MALLOC_TRIM_THRESHOLD",
     "PARENT_POLL_SECONDS",
     "VersionMismatch",
     "in_worker",
@@ -47,10 +40,6 @@ __all__ = [
     "watch_parent",
 ]
 
-#: Allocations at least this large come from ``mmap`` (glibc default: 128 KiB, adapting up to 32 MiB).
-MALLOC_MMAP_THRESHOLD = 64 * 1024 * 1024
-#: Free memory at the top of the heap above this is returned to the kernel (glibc default: 128 KiB).
-MALLOC_TRIM_THRESHOLD = 256 * 1024 * 1024
 #: How often the parent watch looks at the parent (POSIX), seconds.
 PARENT_POLL_SECONDS = 0.5
 
@@ -88,24 +77,6 @@ def _limit_threads() -> None:
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(1)
-
-
-def _keep_heap() -> bool:
-    """glibc: raise the mmap and trim thresholds (see the module docstring). False elsewhere, or
-    with ``HEXALOAD_KEEP_HEAP=0`` in the environment (for measurements)."""
-    if not sys.platform.startswith("linux") or os.environ.get("HEXALOAD_KEEP_HEAP") == "0":
-        return False
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL(None)
-        mallopt = libc.mallopt
-    except (OSError, AttributeError):  # musl or no libc symbol: leave the allocator alone
-        return False
-    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
-    ok = mallopt(M_MMAP_THRESHOLD, MALLOC_MMAP_THRESHOLD) == 1
-    ok = mallopt(M_TRIM_THRESHOLD, MALLOC_TRIM_THRESHOLD) == 1 and ok
-    return ok
 
 
 def _set_pdeathsig() -> bool:
@@ -204,7 +175,6 @@ def setup_worker(owner_pid: int | None = None, *, die_with_parent: bool = True, 
         with contextlib.suppress(ValueError, OSError):  # not the main thread
             signal.signal(signal.SIGINT, signal.SIG_IGN)
     _limit_threads()
-    _keep_heap()
     if die_with_parent:
         watch_parent(owner_pid, pdeathsig=pdeathsig)
 
