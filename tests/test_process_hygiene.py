@@ -189,3 +189,31 @@ def test_reproduce_survives_sigterm_and_sigkill(tmp_path, quick_study):
     # NaN cells compare equal through their JSON text
     assert json.dumps(pinned_values(out), sort_keys=True) == json.dumps(pinned_values(quick_study), sort_keys=True)
     assert_same_folder(out, quick_study)
+
+
+@pytest.mark.parametrize("signame, code", [("SIGTERM", 143), ("SIGINT", 130)])
+def test_an_interrupt_that_surfaces_as_another_error_is_an_interrupt(monkeypatch, capsys, signame, code):
+    """A signal that lands inside an import (a module imported on first use) comes out of the
+    import as ``ImportError: initialization failed``: still exit 130/143 with the resume hint."""
+    from hexaload.cli import main as cli_main
+
+    def interrupted_inside_an_import(*args, **kwargs):
+        cli_main._INTERRUPTED["signal"] = signame
+        raise ImportError("initialization failed")
+
+    monkeypatch.setattr(cli_main, "app", interrupted_inside_an_import)
+    assert cli_main._main(["sample", "--n", "10", "--seed", "1", "--out", "x.csv"]) == code
+    err = capsys.readouterr().err
+    assert "interrupted; what was finished is kept; resume with: hexaload sample" in err
+    assert "internal error" not in err
+
+
+def test_an_error_without_an_interrupt_is_reported_as_such(monkeypatch, capsys):
+    from hexaload.cli import main as cli_main
+
+    def fails(*args, **kwargs):
+        raise ImportError("initialization failed")
+
+    monkeypatch.setattr(cli_main, "app", fails)
+    assert cli_main._main(["sample"]) == 3
+    assert "internal error (ImportError: initialization failed)" in capsys.readouterr().err

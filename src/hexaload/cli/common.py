@@ -147,6 +147,8 @@ def release_outputs(*, failed: bool) -> None:
     """Release the guards of the command (newest first); ``failed`` removes what they created empty."""
     while _GUARDS:
         _GUARDS.pop().release(failed=failed)
+
+
 def open_scheduler(
     scheduler: str | None, scheduler_file: Path | None, jobs: int, *, dashboard: bool = False, default_jobs: int = 1
 ):

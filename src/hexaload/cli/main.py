@@ -119,10 +119,10 @@ def main(argv: list[str] | None = None) -> int:
     os.environ["MPLBACKEND"] = "Agg"
     args = list(sys.argv[1:] if argv is None else argv)
     code = _main(args)
-    from hexaload.cli.common import release_outputs
+    from hexaload.cli.common import EXIT_NO_FEASIBLE, release_outputs
 
     # what an interrupted or partly failed command recorded stays for its resume
-    release_outputs(failed=code not in (0, 1, EXIT_SIGINT, EXIT_SIGTERM))
+    release_outputs(failed=code not in (0, 1, EXIT_NO_FEASIBLE, EXIT_SIGINT, EXIT_SIGTERM))
     return code
 
 
@@ -144,40 +144,49 @@ def _main(args: list[str]) -> int:
         return code if isinstance(code, int) else (0 if code is None else 1)
     except KeyboardInterrupt as exc:
         return _interrupted(args, "SIGTERM" if isinstance(exc, Terminated) else "SIGINT")
-    except ValueError as exc:
-        from hexaload.cli.common import cli_message
-
-        typer.echo(f"error: {cli_message(exc)}", err=True)
-        return 2
-    except OSError as exc:
-        typer.echo(f"error: {_os_error_text(exc)}", err=True)
-        return 2
-    except MemoryError:
-        typer.echo("error: out of memory; use smaller sizes (see the limits in --help and README)", err=True)
-        return 2
     except Exception as exc:  # noqa: BLE001 - the boundary shows no traceback
-        from hexaload.execution import TaskFailed
-
-        if isinstance(exc, TaskFailed):
-            typer.echo(f"error: {exc}", err=True)
-            return 1
-        if os.environ.get("HEXALOAD_TRACEBACK"):
-            raise
-        import zipfile
-
-        if isinstance(exc, zipfile.BadZipFile | EOFError):  # np.load of a damaged .npz
-            typer.echo(f"error: a file is damaged or not in its format: {exc}", err=True)
-            return 2
-        typer.echo(
-            f"error: internal error ({type(exc).__name__}: {_one_line(exc)}); please report it "
-            "(set HEXALOAD_TRACEBACK=1 to see where it happened)",
-            err=True,
-        )
-        return 3
+        if _INTERRUPTED["signal"] is not None:
+            # the interrupt surfaced as another error: raised inside a module's import it comes
+            # out as "ImportError: initialization failed", inside a library as what it made of it
+            return _interrupted(args, _INTERRUPTED["signal"])
+        return _error_code(exc)
     finally:
         for name, handler in previous.items():
             signal.signal(getattr(signal, name), handler)
     return 0
+
+
+def _error_code(exc: Exception) -> int:
+    """Print the one-line message of an error that ended a command; return its exit code."""
+    if isinstance(exc, ValueError):
+        from hexaload.cli.common import cli_message
+
+        typer.echo(f"error: {cli_message(exc)}", err=True)
+        return 2
+    if isinstance(exc, OSError):
+        typer.echo(f"error: {_os_error_text(exc)}", err=True)
+        return 2
+    if isinstance(exc, MemoryError):
+        typer.echo("error: out of memory; use smaller sizes (see the limits in --help and README)", err=True)
+        return 2
+    from hexaload.execution import TaskFailed
+
+    if isinstance(exc, TaskFailed):
+        typer.echo(f"error: {exc}", err=True)
+        return 1
+    if os.environ.get("HEXALOAD_TRACEBACK"):
+        raise exc
+    import zipfile
+
+    if isinstance(exc, zipfile.BadZipFile | EOFError):  # np.load of a damaged .npz
+        typer.echo(f"error: a file is damaged or not in its format: {exc}", err=True)
+        return 2
+    typer.echo(
+        f"error: internal error ({type(exc).__name__}: {_one_line(exc)}); please report it "
+        "(set HEXALOAD_TRACEBACK=1 to see where it happened)",
+        err=True,
+    )
+    return 3
 
 
 def _one_line(exc: BaseException) -> str:
