@@ -25,6 +25,7 @@ The paper's studies built on these (Table 2, Table 3, Figure 7, the selection) a
 :mod:`hexaload.studies`; see ``docs/architecture.md``.
 """
 
+from hexaload._lazy import lazy_attributes
 from hexaload.optimisation.labels import ProblemLabels, problem_labels
 from hexaload.optimisation.nsga2 import AlgorithmState, GenerationReport, NSGA2Run, RunResult, make_nsga2
 from hexaload.optimisation.operators import VectorPM, VectorSBX, per_variable, polynomial_mutation, sbx
@@ -87,10 +88,4 @@ _LAZY = {
 }
 __all__ += sorted(_LAZY)
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'hexaload.optimisation' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)

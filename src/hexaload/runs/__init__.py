@@ -31,6 +31,7 @@ Sampling runs (:mod:`~hexaload.runs.sampling`)
 See ``docs/architecture.md``.
 """
 
+from hexaload._lazy import lazy_attributes
 from hexaload.runs.guard import OutputGuard, output_guard
 from hexaload.runs.lock import OutputLock, output_lock
 from hexaload.runs.metadata import package_versions, read_run_info, sidecar_path, write_run_info, write_sidecar_info
@@ -92,10 +93,4 @@ __all__ = [
     "write_step",
 ]
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'hexaload.runs' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)

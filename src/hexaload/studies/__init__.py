@@ -36,6 +36,8 @@ command line does. Result objects present themselves: ``figure()`` draws through
 The names are loaded on first use (the studies import much of pymoo and SALib).
 """
 
+from hexaload._lazy import lazy_attributes
+
 _LAZY = {
     "fit_study": "hexaload.studies.fit",
     "write_fit": "hexaload.studies.fit",
@@ -70,10 +72,4 @@ _LAZY = {
 }
 __all__ = sorted(_LAZY)
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'hexaload.studies' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)

@@ -19,6 +19,7 @@ Table 1, Figure 5 and Figure 6 are :mod:`hexaload.studies.fit` and
 :mod:`hexaload.studies.sensitivity`; see ``docs/surrogate.md`` and ``docs/mars.md``.
 """
 
+from hexaload._lazy import lazy_attributes
 from hexaload.surrogate.sampling import designs_digest, lhs_designs
 
 # MARS and what builds on it import scipy.linalg; they are loaded on first use, so that a
@@ -57,10 +58,4 @@ __all__ = [
     "write_eta_file",
 ]
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'hexaload.surrogate' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)
