@@ -603,3 +603,17 @@ def test_a_signal_while_a_worker_starts_is_delivered_once_the_worker_is_known():
         assert signal.getsignal(signal.SIGTERM) is handler
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+@pytest.mark.slow
+def test_cli_fit_and_select_on_a_scheduler_give_the_serial_files(tmp_path, quick_study):
+    """``fit`` (its cross-validation folds and fits as tasks) and ``select`` (the full-model
+    verification of the front in chunks) write the same files on a pool as serially."""
+    samples, run = quick_study / "04_samples", quick_study / "06_optimisation" / "gsi"
+    for name, extra in (("serial", []), ("pool", ["--scheduler", "local:2"])):
+        proc = run_cli("fit", "--train", samples / "train.csv", "--holdout", samples / "holdout.csv",
+                       "--out", f"{name}/models", "-q", *extra, cwd=tmp_path)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        proc = run_cli("select", "--run", run, "--out", f"{name}/select", *extra, cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+    assert_same_folder(tmp_path / "serial", tmp_path / "pool")

@@ -6,7 +6,15 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, QUIET_OPTION, guard_output
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    QUIET_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    guard_output,
+    open_scheduler,
+)
 from hexaload.cli.study_steps import STUDY_OPTION
 
 
@@ -27,6 +35,9 @@ def register(app: typer.Typer) -> None:
             False, "--drop-nan", help="Leave rows with a NaN objective out (listed in excluded_rows.csv) instead of failing."
         ),
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
         quiet: bool = QUIET_OPTION,
     ) -> None:
         """Fit one MARS per objective; write Table 1 (k-fold CV), hold-out metrics, Figure 5, models."""
@@ -38,14 +49,17 @@ def register(app: typer.Typer) -> None:
             from hexaload.studies.study_file import BUILTIN_STUDIES
 
             guard_output(out, kind="fit", inputs={"train": train, **({} if study in BUILTIN_STUDIES else {"study": Path(study)})})
-            fit_with_study(study, train=train, out=out, jobs=jobs)
+            with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+                fit_with_study(study, train=train, out=out, scheduler=sched)
             return
         if holdout is None:
             raise ValueError("--holdout FILE is needed (an independent sample of the paper's box, another --seed)")
 
         guard_output(out, kind="fit", inputs={"train": train, "holdout": holdout})
-        rep = run_fit(train, holdout, out, degree=degree, folds=folds, cv_seed=cv_seed, jobs=jobs, drop_nan=drop_nan,
-                      mars_params=None if nk is None else {"nk": nk}, show_progress=not quiet)  # fmt: skip
+        with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+            rep = run_fit(train, holdout, out, degree=degree, folds=folds, cv_seed=cv_seed, scheduler=sched,
+                          drop_nan=drop_nan, mars_params=None if nk is None else {"nk": nk},
+                          show_progress=not quiet)  # fmt: skip
         for o in OBJECTIVES:
             c, h = rep.cv.metrics[o], rep.holdout[o]
             typer.echo(

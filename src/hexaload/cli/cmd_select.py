@@ -6,7 +6,16 @@ from pathlib import Path
 
 import typer
 
-from hexaload.cli.common import JOBS_OPTION, guard_output, load_rig, write_report_html
+from hexaload.cli.common import (
+    DASHBOARD_OPTION,
+    JOBS_OPTION,
+    SCHEDULER_FILE_OPTION,
+    SCHEDULER_OPTION,
+    guard_output,
+    load_rig,
+    open_scheduler,
+    write_report_html,
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -23,6 +32,9 @@ def register(app: typer.Typer) -> None:
         ),
         rig: Path | None = typer.Option(None, "--rig", help="TOML \\[rig] for the full model (default: the run's rig)."),
         jobs: int = JOBS_OPTION,
+        scheduler: str | None = SCHEDULER_OPTION,
+        scheduler_file: Path | None = SCHEDULER_FILE_OPTION,
+        dashboard: bool = DASHBOARD_OPTION,
     ) -> None:
         """Selected design, Table 4 against the baseline, Figure 9 and the front's full-model check."""
         from hexaload.studies.selection import select_design, write_selection
@@ -32,14 +44,16 @@ def register(app: typer.Typer) -> None:
             from hexaload.studies.study_file import BUILTIN_STUDIES
 
             guard_output(out, kind="select", inputs={"run": run, **({} if study in BUILTIN_STUDIES else {"study": Path(study)})})
-            code = select_with_study(study, run=run, out=out, jobs=jobs)
+            with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+                code = select_with_study(study, run=run, out=out, scheduler=sched)
             if code:
                 raise typer.Exit(code)
             return
 
         guard_output(out, kind="select", inputs={"run": run, "rig": rig})
         the_rig = load_rig(rig) if rig is not None else None
-        sel = select_design(run, rule=rule, values=values, rig=the_rig, jobs=jobs)
+        with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
+            sel = select_design(run, rule=rule, values=values, rig=the_rig, scheduler=sched)
         config = {"run": str(run), "rule": rule, "values": values, "rig": sel.rig, "settings": sel.settings}
         write_selection(sel, out, command="select", config=config)
         write_report_html(out)

@@ -59,14 +59,14 @@ def sample_with_study(study: str, *, n: int | None, seed: int | None, out: Path,
     typer.echo(f"wrote {X.shape[0]} designs of study '{st.info.name}' to {out} ({undefined} with undefined indices)", err=True)
 
 
-def fit_with_study(study: str, *, train: Path, out: Path, jobs: int) -> None:
+def fit_with_study(study: str, *, train: Path, out: Path, scheduler) -> None:
     """``fit --study``: the study's surrogates on a sample file of ``sample --study``."""
     from hexaload.runs.metadata import write_run_info
     from hexaload.studies.design import fit_study_surrogates, read_study_table
 
     st = _load(study)
     X, values = read_study_table(train, st.space)
-    fit = fit_study_surrogates(st, X, values, jobs=jobs, info={"train": str(train)})
+    fit = fit_study_surrogates(st, X, values, scheduler=scheduler, info={"train": str(train)})
     fit.write(out)
     write_run_info(out, command="fit", seed=0, config={"study": st.settings_record(), "train": str(train),
                                                        "cv": fit.cv, "rows_undefined": fit.rows_undefined})
@@ -151,7 +151,7 @@ def refine_with_study(study: str, *, train: Path, out: Path, rounds: int | None,
     typer.echo(f"written to {out} (last round: {out / ('round_' + str(res['last_round']))})", err=True)
 
 
-def select_with_study(study: str, *, run: Path, out: Path, jobs: int) -> int:
+def select_with_study(study: str, *, run: Path, out: Path, scheduler) -> int:
     """``select --study``: the run's final front by the full model, the study's rule; returns the exit code."""
     from hexaload.io import atomic_write_text, write_csv
     from hexaload.io.jsonio import dumps
@@ -170,7 +170,7 @@ def select_with_study(study: str, *, run: Path, out: Path, jobs: int) -> int:
         raise ValueError(f"{run}: no front.csv (the run has not finished; resume it: resume=True)")
     table = read_front(front_path, st.space.free, labels.get("objectives", []))
     X = table.X
-    values = evaluate_space(st.space, X, jobs=jobs)
+    values = evaluate_space(st.space, X, scheduler=scheduler)
     ver = verify_designs(st, values)
     doc = selection_document(st, X, values)
     cols = study_table(st.space, X, values, extra={"front_index": np.arange(len(X))})
