@@ -11,7 +11,7 @@ from pymoo.core.problem import Problem
 from pymoo.operators.crossover.sbx import cross_sbx
 from pymoo.operators.mutation.pm import mut_pm
 
-from hexaload.optimisation.operators import VectorPM, VectorSBX, per_variable, polynomial_mutation, sbx
+from hexaload.optimisation.operators import VectorPM, VectorSBX, check_bounds, per_variable, polynomial_mutation, sbx
 
 N_VAR = 5
 XL = np.array([-1.0, 0.0, 10.0, -5.0, 2.0])
@@ -366,3 +366,181 @@ def test_pm_class_in_pymoo_defaults_to_one_over_n_var():
     assert abs(frac - 1 / N_VAR) < 0.02
     Y2 = pm.do(_Box(), Population.new("X", X), random_state=np.random.default_rng(4)).get("X")
     assert np.array_equal(Y, Y2)
+
+
+# --------------------------------------------------------------------------------------------
+# Every invalid argument refused with its name, its allowed range and the value (the full
+# message, so that a check on the wrong argument, with the wrong limit or without its value
+# fails; these close gaps that a mutation run showed, docs/testing.md)
+# --------------------------------------------------------------------------------------------
+
+
+class _Unbounded(Problem):
+    def __init__(self):
+        super().__init__(n_var=3, n_obj=1, xl=0.0)  # xu missing
+
+
+def _changed_after_construction(op, name, value):
+    setattr(op, name, value)
+    return op
+
+
+_NAN, _INF = float("nan"), float("inf")
+_NEEDS_RNG = "needs the random_state (numpy Generator) passed by pymoo"
+
+INVALID = {
+    "xl missing": (lambda: check_bounds(None, [1, 1, 1], 3),
+                   "xl and xu (variable bounds) are required by bounded SBX/PM, got None"),
+    "xu missing": (lambda: check_bounds([0, 0, 0], None, 3),
+                   "xl and xu (variable bounds) are required by bounded SBX/PM, got None"),
+    "xl text": (lambda: check_bounds(["a", "b", "c"], [1, 1, 1], 3),
+                "xl must be numeric, got shape (3,) ['a', 'b', 'c'] of dtype <U1"),
+    "xu text": (lambda: check_bounds([0, 0, 0], ["a", "b", "c"], 3),
+                "xu must be numeric, got shape (3,) ['a', 'b', 'c'] of dtype <U1"),
+    "xu short": (lambda: check_bounds([0, 0, 0], [1, 1], 3),
+                 "xu must have shape (3,) (one bound per variable), got shape (2,)"),
+    "xl nan": (lambda: check_bounds([0, _NAN, 0], [1, 1, 1], 3), "xl must be finite, got shape (3,) [ 0., nan,  0.]"),
+    "xu inf": (lambda: check_bounds([0, 0, 0], [1, _INF, 1], 3), "xu must be finite, got shape (3,) [ 1., inf,  1.]"),
+    # variable 0 has xl == xu (allowed), variable 1 xl > xu
+    "xl above xu": (lambda: check_bounds([1, 5, 0], [1, 1, 1], 3),
+                    "xl must be <= xu for every variable, violated at variable index [1]"),
+    "SBX prob": (lambda: VectorSBX(10, prob=1.5), "prob must be a number in [0, 1], got 1.5"),
+    "SBX prob_var": (lambda: VectorSBX(10, prob_var=1.5), "prob_var must be in [0, 1], got [1.5]"),
+    "SBX prob_exch": (lambda: VectorSBX(10, prob_exch=1.5), "prob_exch must be in [0, 1], got [1.5]"),
+    "SBX prob_var vector": (lambda: VectorSBX(10, prob_var=[0.5, 1.5, 0.5]),
+                            "prob_var must be in [0, 1], got [1.5] at variable index [1]"),
+    "SBX prob_var length": (lambda: VectorSBX(10, prob_var=[0.5, 0.5]).check(3),
+                            "prob_var (SBX) must be a scalar or an array of shape (3,) (one value per variable), "
+                            "got shape (2,): 2 values for 3 variables"),
+    "SBX prob_exch length": (lambda: VectorSBX(10, prob_exch=[0.5, 0.5]).check(3),
+                             "prob_exch (SBX) must be a scalar or an array of shape (3,) (one value per variable), "
+                             "got shape (2,): 2 values for 3 variables"),
+    "SBX prob_var changed": (lambda: _changed_after_construction(VectorSBX(10), "prob_var", 1.5).check(3),
+                             "prob_var (SBX) must be in [0, 1], got [1.5]"),
+    "SBX prob_exch changed": (lambda: _changed_after_construction(VectorSBX(10), "prob_exch", 1.5).check(3),
+                              "prob_exch (SBX) must be in [0, 1], got [1.5]"),
+    "SBX no rng": (lambda: VectorSBX(10)._do(_Box(), np.zeros((2, 4, N_VAR))), "VectorSBX " + _NEEDS_RNG),
+    "SBX no bounds": (lambda: VectorSBX(10)._do(_Unbounded(), np.zeros((2, 4, 3)), random_state=np.random.default_rng(0)),
+                      "_Unbounded has no bounds (xl/xu); bounded SBX/PM need both"),
+    "PM prob": (lambda: VectorPM(20, prob=1.5), "prob must be a number in [0, 1], got 1.5"),
+    "PM prob_var": (lambda: VectorPM(20, prob_var=1.5), "prob_var must be in [0, 1], got [1.5]"),
+    "PM at_least_once": (lambda: VectorPM(20, at_least_once=1), "at_least_once must be a bool, got 1"),
+    "PM n_var": (lambda: VectorPM(20).check(0), "n_var must be an integer >= 1, got 0"),
+    "PM eta length": (lambda: VectorPM([1, 2, 3]).check(4),
+                      "eta (PM) must be a scalar or an array of shape (4,) (one value per variable), "
+                      "got shape (3,): 3 values for 4 variables"),
+    "PM prob_var changed": (lambda: _changed_after_construction(VectorPM(20), "prob_var", 1.5).check(3),
+                            "prob_var (PM) must be in [0, 1], got [1.5]"),
+    "PM no rng": (lambda: VectorPM(20)._do(_Box(), np.zeros((4, N_VAR))), "VectorPM " + _NEEDS_RNG),
+    "PM no bounds": (lambda: VectorPM(20)._do(_Unbounded(), np.zeros((4, 3)), random_state=np.random.default_rng(0)),
+                     "_Unbounded has no bounds (xl/xu); bounded SBX/PM need both"),
+}  # fmt: skip
+
+_B3 = (np.zeros(3), np.array([1.0, 3.0, 1.0]))
+_HALF = np.full((2, 3), 0.5)
+_OUTSIDE = np.array([[0.5, 9.0, 0.5], [0.5, 0.5, 0.5]])
+INVALID.update({
+    "sbx parents_a text": (lambda: sbx([["a", "b", "c"]] * 2, _HALF, *_B3, 10, rng=np.random.default_rng(0)),
+                           "parents_a must be numeric, got shape (2, 3) ['a', 'b', 'c', 'a', 'b', 'c'] of dtype <U1"),
+    "sbx parents_b outside": (lambda: sbx(_HALF, _OUTSIDE, *_B3, 10, rng=np.random.default_rng(0)),
+                              "parents_b must lie within [xl, xu]; row 0, variable 1 is 9.0 outside [0.0, 3.0]"),
+    "sbx eps negative": (lambda: sbx(_HALF, _HALF, *_B3, 10, rng=np.random.default_rng(0), eps=-1),
+                         "eps must be a finite number >= 0, got -1"),
+    "sbx eps nan": (lambda: sbx(_HALF, _HALF, *_B3, 10, rng=np.random.default_rng(0), eps=float("nan")),
+                    "eps must be a finite number >= 0, got nan"),
+    "sbx eps text": (lambda: sbx(_HALF, _HALF, *_B3, 10, rng=np.random.default_rng(0), eps="x"),
+                     "eps must be a finite number >= 0, got 'x'"),
+    "pm X text": (lambda: polynomial_mutation([["a", "b", "c"]], *_B3, 20, 0.5, np.random.default_rng(0)),
+                  "X must be numeric, got shape (1, 3) ['a', 'b', 'c'] of dtype <U1"),
+    "pm X 1-D": (lambda: polynomial_mutation([0.5, 0.5, 0.5], *_B3, 20, 0.5, np.random.default_rng(0)),
+                 "X must have shape (n, n_var), got shape (3,)"),
+    "pm X outside": (lambda: polynomial_mutation(_OUTSIDE, *_B3, 20, 0.5, np.random.default_rng(0)),
+                     "X must lie within [xl, xu]; row 0, variable 1 is 9.0 outside [0.0, 3.0]"),
+    "pm prob_var": (lambda: polynomial_mutation(_HALF, *_B3, 20, 1.5, np.random.default_rng(0)),
+                    "prob_var must be in [0, 1], got [1.5]"),
+    "pm at_least_once": (lambda: polynomial_mutation(_HALF, *_B3, 20, 0.5, np.random.default_rng(0), at_least_once=1),
+                         "at_least_once must be a bool, got 1"),
+    "eta empty": (lambda: VectorSBX([]), "eta must be a scalar or a 1-D array (one value per variable), got an empty array"),
+    "eta complex": (lambda: VectorSBX([1 + 2j, 3]),
+                    "eta must be real numbers, got shape (2,) [1.+2.j, 3.+0.j] of dtype complex128"),
+    "sbx parents nan": (lambda: sbx(np.array([[0.5, 0.5, 0.5], [0.5, 0.5, _NAN]]), _HALF, *_B3, 10,
+                                    rng=np.random.default_rng(0)), "parents_a must be finite"),
+    "sbx rng": (lambda: sbx(_HALF, _HALF, *_B3, 10, rng=0),
+                "rng must be a numpy.random.Generator (e.g. numpy.random.default_rng(seed)), got int"),
+})  # fmt: skip
+
+
+def test_sbx_eps_zero_is_allowed():
+    ca, cb = sbx(_HALF, _HALF, *_B3, 10, rng=np.random.default_rng(0), eps=0.0)
+    assert ca.shape == cb.shape == (2, 3)
+
+
+def test_at_least_once_mutates_every_individual_also_with_one_variable():
+    X = np.full((20, 1), 0.5)
+    out = polynomial_mutation(X, np.zeros(1), np.ones(1), 20, 0.0, np.random.default_rng(1), at_least_once=True)
+    assert np.all(out != X)
+    assert np.array_equal(polynomial_mutation(X, np.zeros(1), np.ones(1), 20, 0.0, np.random.default_rng(1)), X)
+
+
+def test_pm_class_passes_at_least_once():
+    X = _uniform(np.random.default_rng(2), 20)
+    out = VectorPM(20, prob_var=0.0, at_least_once=True)._do(_Box(), X, random_state=np.random.default_rng(3))
+    changed = (out != X).sum(axis=1)
+    assert np.all(changed == 1)  # one forced variable per individual, nothing else (prob_var 0)
+
+
+@pytest.mark.parametrize("case", sorted(INVALID))
+def test_every_invalid_argument_is_refused_with_its_name_range_and_value(case):
+    call, message = INVALID[case]
+    with pytest.raises(ValueError) as err:
+        call()
+    assert str(err.value) == message
+
+
+def test_equal_bounds_are_allowed_and_bounds_become_floats():
+    lo, hi = check_bounds([1, 2, 3], [1, 2, 4], 3)
+    assert lo.dtype == hi.dtype == float
+    assert lo.tolist() == [1.0, 2.0, 3.0] and hi.tolist() == [1.0, 2.0, 4.0]
+
+
+@pytest.mark.parametrize("n_offsprings", [2, 1])
+def test_sbx_class_is_the_function_on_both_parents(n_offsprings):
+    """``VectorSBX._do`` crosses parent 1 with parent 2 by :func:`sbx` on the problem's bounds;
+    with one offspring per mating it keeps the second child where a uniform draw is below 1/2."""
+    rng = np.random.default_rng(3)
+    X = np.stack([_uniform(rng, 30), _uniform(rng, 30)])
+    eta, pv, pe = np.array([1.0, 5.0, 10.0, 20.0, 2.0]), 0.7, 0.3
+    op = VectorSBX(eta, prob_var=pv, prob_exch=pe, n_offsprings=n_offsprings)
+    Q = op._do(_Box(), X, random_state=np.random.default_rng(11))
+    ref_rng = np.random.default_rng(11)
+    ca, cb = sbx(X[0], X[1], XL, XU, eta, pv, pe, ref_rng)
+    if n_offsprings == 2:
+        expected = np.stack([ca, cb])
+    else:
+        pick = ref_rng.random(size=30) < 0.5
+        assert 0 < pick.sum() < 30
+        expected = np.where(pick[:, None], cb, ca)[None]
+    assert Q.shape == expected.shape
+    assert np.array_equal(Q, expected)
+
+
+def test_pm_class_is_the_function_and_keeps_its_settings():
+    rng = np.random.default_rng(4)
+    X = _uniform(rng, 30)
+    op = VectorPM([5.0, 10.0, 20.0, 40.0, 80.0], prob=0.3, prob_var=0.6, at_least_once=True)
+    assert op.prob.value == 0.3
+    out = op._do(_Box(), X, random_state=np.random.default_rng(5))
+    expected = polynomial_mutation(X, XL, XU, [5.0, 10.0, 20.0, 40.0, 80.0], 0.6, np.random.default_rng(5),
+                                   at_least_once=True)  # fmt: skip
+    assert np.array_equal(out, expected)
+
+
+def test_operator_classes_pass_their_settings_to_pymoo():
+    from pymoo.core.repair import NoRepair
+
+    repair = NoRepair()
+    sbx_op = VectorSBX(10, prob=0.3, n_offsprings=1, repair=repair)
+    assert (sbx_op.n_parents, sbx_op.n_offsprings, sbx_op.prob.value) == (2, 1, 0.3)
+    assert sbx_op.repair is repair
+    pm_op = VectorPM(20, repair=repair)
+    assert pm_op.repair is repair and pm_op.prob_var is None

@@ -155,8 +155,8 @@ def _population(X: ArrayLike, name: str, lo: np.ndarray | None = None, hi: np.nd
         if np.any(out):
             i, j = np.argwhere(out)[0]
             raise ValueError(
-                f"{name} must lie within [xl, xu]; row {i}, variable {j} is {arr[i, j]!r} "
-                f"outside [{lo[j]!r}, {hi[j]!r}]"
+                f"{name} must lie within [xl, xu]; row {i}, variable {j} is {float(arr[i, j])!r} "
+                f"outside [{float(lo[j])!r}, {float(hi[j])!r}]"
             )
     return arr
 
