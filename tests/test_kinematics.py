@@ -205,6 +205,63 @@ def test_forward_kinematics_reports_non_convergence():
     assert res.residual > 1e-3
 
 
+def _fk_case():
+    """Home pose to the loaded pose psi = 15 deg, phi = 30 deg of the baseline design."""
+    mech = mechanism(Design.from_name("baseline"))
+    p, R = loading_pose(mech, np.deg2rad([15.0]), np.deg2rad(30.0))
+    p0 = np.broadcast_to([0.0, 0.0, float(mech.home_height)], p.shape)
+    return mech, p, R, p0, np.broadcast_to(np.eye(3), R.shape), leg_lengths(mech, p, R)
+
+
+@pytest.mark.parametrize("max_step, steps", [(None, 4), (50.0, 5), (10.0, 17), (5.0, 31)])
+def test_forward_kinematics_step_limit(max_step, steps):
+    """A damped step is at most ``max_step`` long (translation, and rotation times r), so reaching
+    a pose q away takes at least |q| / max_step steps; the counts are pinned."""
+    mech, p, R, p0, R0, lengths = _fk_case()
+    res = forward_kinematics(mech, lengths, p0, R0, max_step=max_step)
+    assert res.converged.all()
+    np.testing.assert_allclose(res.position, p, atol=1e-7)
+    np.testing.assert_allclose(res.rotation, R, atol=1e-9)
+    if max_step is not None:
+        angle = np.arccos((np.trace(R[0]) - 1.0) / 2.0)
+        distance = max(np.linalg.norm(p[0] - p0[0]), float(mech.platform_radius) * angle)
+        assert res.iterations[0] >= np.ceil(distance / max_step)
+    assert res.iterations.tolist() == [steps]
+
+
+def test_forward_kinematics_takes_exactly_max_iter_steps():
+    mech, _, _, p0, R0, lengths = _fk_case()
+    four = forward_kinematics(mech, lengths, p0, R0, max_iter=4)
+    three = forward_kinematics(mech, lengths, p0, R0, max_iter=3)
+    assert four.converged.all() and four.iterations.tolist() == [4]
+    assert not three.converged.any() and three.iterations.tolist() == [3]
+    one = forward_kinematics(mech, lengths, p0, R0, max_iter=1)
+    start = np.abs(lengths - leg_lengths(mech, p0, R0)).max()
+    assert one.iterations.tolist() == [1] and not one.converged.any()
+    assert three.residual[0] < one.residual[0] < start  # each Newton step gets closer
+
+
+def test_forward_kinematics_stops_at_a_singular_start():
+    """With the platform in the base plane every leg is horizontal: the Jacobian is singular, the
+    pose is reported as not converged after one attempt and left where it was."""
+    mech, _, _, p0, R0, lengths = _fk_case()
+    start = np.zeros_like(p0)
+    res = forward_kinematics(mech, lengths, start, R0)
+    assert not res.converged.any()
+    assert res.iterations.tolist() == [1]
+    assert np.array_equal(res.position, start) and np.array_equal(res.rotation, R0)
+
+
+@pytest.mark.parametrize("kwargs, message", [({"max_iter": 0}, "max_iter must be at least 1, got 0"),
+                                             ({"tol": 0.0}, "tol must be positive, got 0.0"),
+                                             ({"tol": -1e-9}, "tol must be positive, got -1e-09")])
+def test_forward_kinematics_refuses_bad_settings(kwargs, message):
+    mech, _, _, p0, R0, lengths = _fk_case()
+    with pytest.raises(ValueError) as err:
+        forward_kinematics(mech, lengths, p0, R0, **kwargs)
+    assert str(err.value) == message
+
+
 def test_forward_kinematics_batched_over_designs_and_poses(rng):
     designs = np.array([Design.from_name("baseline").to_array(), Design.from_name("paper-optimum").to_array()])
     mech = mechanism(designs)
