@@ -19,7 +19,7 @@ from hexaload.io.jsonio import dumps
 from hexaload.model.design import Rig
 from hexaload.validation import ParameterError
 
-__all__ = ["PARAMETER_FLAGS", "cli_message", "echo_json", "guard_output", "load_rig", "open_scheduler", "parse_float_list",
+__all__ = ["EXIT_NO_FEASIBLE", "PARAMETER_FLAGS", "cli_message", "echo_json", "guard_output", "load_rig", "open_scheduler", "parse_float_list",
            "release_outputs", "write_report_html"]
 
 #: Exit code of ``design`` and ``select --study`` when no design meets every constraint (the

@@ -106,7 +106,7 @@ def _study_eta_file(path: Path, free: tuple[str, ...]) -> np.ndarray:
 
 
 def optimize_with_study(study: str, *, models: Path | None, eta: Path | None, seed: int, out: Path, pop: int | None,
-                        gen: int | None, scheduler, resume: bool, quiet: bool, checkpoint_seconds: float = 2.0) -> None:
+                        gen: int | None, scheduler, resume: bool, quiet: bool, checkpoint_seconds: float) -> None:
     """``optimize --study``: NSGA-II on the study's surrogates (``models``) or its full model."""
     from hexaload.runs.nsga2 import run_nsga2
     from hexaload.studies.design import study_eta, study_problem
