@@ -145,7 +145,16 @@ class _Slot:
         return [p.pid for p in list(procs.values()) if p.pid is not None and p.is_alive()]
 
     def exitcodes(self) -> list[int | None]:
-        """Exit codes of this slot's worker processes (after a death: waits a moment for them)."""
+        """Exit codes of this slot's worker processes (after a death: waits a moment for them).
+
+        A forked worker's status comes from the fork server through a pipe that can be read
+        once; the executor's manager thread reads it when it winds a broken pool down, and a
+        second reader at the same moment gets nothing (multiprocessing then reports 255). So the
+        manager thread is let finish first, and the status it read is the one returned.
+        """
+        manager = getattr(self.executor, "_executor_manager_thread", None)
+        if manager is not None and manager is not threading.current_thread():
+            manager.join(2)
         out = []
         for p in self._procs:
             with contextlib.suppress(Exception):
