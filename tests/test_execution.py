@@ -383,9 +383,15 @@ def test_random_tasks_are_not_merged_by_dask(dask_local):
     assert len(set(first + second)) == 4
 
 
-def test_a_worker_killed_mid_study_under_dask(tmp_path, serial_results, small_surrogate_dir):
+@pytest.mark.parametrize("spec", ["dask-local:2", "local:2"])
+def test_a_worker_killed_mid_study_loses_only_its_run(spec, tmp_path, serial_results, small_surrogate_dir):
+    """Dask reschedules the dead worker's run, the local pool runs it again on a new worker: the
+    study's folder is the serial one."""
+    from hexaload.optimisation.problem import mechanism_problem
+    from hexaload.studies.optimisers import run_optimiser_study
+
     killed = []
-    with Scheduler("dask-local:2") as s:
+    with Scheduler(spec) as s:
         s.start()
 
         def kill_one(method, seed, record):
@@ -393,30 +399,6 @@ def test_a_worker_killed_mid_study_under_dask(tmp_path, serial_results, small_su
                 victim = s.worker_pids()[0]
                 os.kill(victim, signal.SIGKILL)
                 killed.append(victim)
-
-        from hexaload.optimisation.problem import mechanism_problem
-        from hexaload.studies.optimisers import run_optimiser_study
-
-        problem, eta, desc = mechanism_problem("surrogate", models=small_surrogate_dir)
-        run_optimiser_study(problem, tmp_path / "table3", eta=eta, seeds=(0, 1), pop_size=16, n_gen=4,
-                            methods=("nsga2-gsi", "nsga3", "spea2", "mopso"), show_progress=False,
-                            description=desc, scheduler=s, figure=False, on_run=kill_one)  # fmt: skip
-    assert killed
-    assert_same_folder(tmp_path / "table3", serial_results["table3"])
-
-
-def test_a_worker_killed_mid_study_under_the_local_pool(tmp_path, serial_results, small_surrogate_dir):
-    killed = []
-    with scheduler("local:2") as s:
-
-        def kill_one(method, seed, record):
-            if not killed:
-                victim = s.worker_pids()[0]
-                os.kill(victim, signal.SIGKILL)
-                killed.append(victim)
-
-        from hexaload.optimisation.problem import mechanism_problem
-        from hexaload.studies.optimisers import run_optimiser_study
 
         problem, eta, desc = mechanism_problem("surrogate", models=small_surrogate_dir)
         run_optimiser_study(problem, tmp_path / "table3", eta=eta, seeds=(0, 1), pop_size=16, n_gen=4,
