@@ -5,7 +5,9 @@
 of numbers that an issue asks for), and say so in the commit message.
 
 Columns that hold wall-clock times (``seconds``…) and paths are left out: they differ from run
-to run without any number of the study changing.
+to run without any number of the study changing. The pin file records the platform it was made
+on (:func:`platform_record`: numpy, the BLAS library and the kernel architecture it chose for
+this CPU); ``tests/test_pins.py`` compares exactly on that platform and to rounding elsewhere.
 """
 
 from __future__ import annotations
@@ -70,6 +72,29 @@ def pinned_values(run_dir: str | Path) -> dict[str, object]:
     return out
 
 
+#: Key of the platform record in a pin file.
+PLATFORM_KEY = "_platform"
+
+
+def platform_record() -> dict[str, str]:
+    """What decides the last bits of the study's numbers: numpy's version, its BLAS library and
+    the kernel architecture OpenBLAS picked for this CPU (AVX-512 and AVX2 kernels round
+    differently), and the machine type."""
+    import platform
+
+    import numpy as np
+    from threadpoolctl import threadpool_info
+
+    blas = [i for i in threadpool_info() if i.get("user_api") == "blas"]
+    return {
+        "numpy": np.__version__,
+        "blas": f"{blas[0].get('internal_api')} {blas[0].get('version')}" if blas else "none",
+        "blas_architecture": str(blas[0].get("architecture")) if blas else "none",
+        "machine": platform.machine(),
+    }
+
+
 if __name__ == "__main__":
     run, target = sys.argv[1:3]
-    Path(target).write_text(json.dumps(pinned_values(run), indent=1, sort_keys=True) + "\n", encoding="utf-8")
+    doc = {**pinned_values(run), PLATFORM_KEY: platform_record()}
+    Path(target).write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n", encoding="utf-8")

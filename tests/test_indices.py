@@ -22,7 +22,7 @@ from hexaload.model import (
     stiffness_index,
     workspace_boundary,
 )
-from hexaload.model.feasibility import inverse_condition, normalised_jacobian
+from hexaload.model.feasibility import CONSTRAINTS, inverse_condition, normalised_jacobian
 from hexaload.model.indices import evaluate_loading_poses
 from hexaload.model.registry import INDICES
 from hexaload.model.statics import leg_forces, rod_wrench
@@ -58,7 +58,7 @@ def test_fast_feasibility_matches_check_poses(rng, threshold):
     np.testing.assert_array_equal(code, expected)
     assert (code == -1).any() and (code >= 0).any()
     if threshold >= 0.1:
-        assert (code == 4).any(), "the high threshold should make some poses singular"
+        assert (code == CONSTRAINTS.index("singular")).any(), "the high threshold should make some poses singular"
     # the leg reported is one that violates the reported constraint
     per_leg = np.stack([rep.leg_too_short, rep.leg_too_long, rep.u_joint, rep.s_joint], axis=-2)
     for c in range(4):
@@ -73,7 +73,7 @@ def test_each_constraint_is_reported_separately():
     mech = mechanism(Design.from_name("baseline"), rig)
     p, R = loading_pose(mech, np.deg2rad(40.0), 0.0)
     rep = check_poses(mech, p, R)
-    assert rep.violations.shape == (5,)
+    assert rep.violations.shape == (len(CONSTRAINTS),)
     assert rep.leg_too_short.shape == (6,)
     assert not rep.feasible
     # home pose: feasible, nothing violated

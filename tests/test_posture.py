@@ -152,3 +152,15 @@ def test_cli_bad_input_writes_nothing(tmp_path):
     assert "error: phi step must be > 0" in r.stderr
     assert not out.exists()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_extreme_cell_is_the_first_of_near_equal_ones():
+    """Cells equal by the 120-degree symmetry differ in the last bits, differently on each
+    platform; the summary reports the first of them, so every platform reports the same cell."""
+    from hexaload.studies.posture import _near_extreme
+
+    v = np.array([[1.0, 5.0, 2.0], [5.0 * (1 + 1e-14), np.nan, 5.0 * (1 - 1e-14)]])
+    assert _near_extreme(v) == (0, 1)
+    assert _near_extreme(-v) == (0, 0)
+    w = np.array([1.0, 5.0, 5.0 * (1 + 1e-6)])
+    assert _near_extreme(w) == (2,)  # a real difference is no tie

@@ -33,6 +33,24 @@ VALUE_RANGES = {
     "test_force": (2e3, 2e4),
     "min_inverse_condition": (0.005, 0.08),
     "psi_search_max": (30.0, 60.0),
+    # the physical rig (SPEC §11): some designs' barrels do not fit
+    "barrel_length": (200.0, 480.0),
+    "barrel_diameter": (90.0, 200.0),  # always nested: bore < 90 and rod < 50
+    "bore_diameter": (50.0, 85.0),
+    "rod_diameter": (20.0, 45.0),
+    "loading_rod_diameter": (0.0, 80.0),
+    "leg_clearance": (0.0, 20.0),
+    "gravity_x": (-5.0, 5.0),
+    "gravity_y": (-5.0, 5.0),
+    "gravity_z": (-12.0, 2.0),
+    "moving_mass": (0.0, 600.0),
+    "moving_com_x": (-50.0, 50.0),
+    "moving_com_y": (-50.0, 50.0),
+    "moving_com_z": (-100.0, 300.0),
+    "barrel_mass": (0.0, 60.0),
+    "barrel_com": (50.0, 300.0),
+    "rod_mass": (0.0, 30.0),
+    "rod_com": (50.0, 300.0),
 }
 assert tuple(VALUE_RANGES) == RIG_PARAMETER_NAMES
 
@@ -42,7 +60,7 @@ def per_design_values(rng: np.random.Generator, n: int) -> dict[str, np.ndarray]
 
 
 def rig_of(values: dict[str, np.ndarray], i: int, base: Rig) -> Rig:
-    return base.model_copy(update={k: float(v[i]) for k, v in values.items()})
+    return base.with_values({k: float(v[i]) for k, v in values.items()})
 
 
 @pytest.mark.parametrize("side", ["inboard", "outboard"])

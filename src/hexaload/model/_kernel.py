@@ -1,4 +1,4 @@
-"""Compiled per-pose kernel of the index search (numba): WSI, GSI, GLI and the SPEC §5a indices.
+"""Compiled per-pose kernel of the index search (numba): WSI, GSI, GLI and the SPEC §5a and §11 indices.
 
 This is the one implementation of the search used by :func:`hexaload.model.compute_indices`
 and :func:`hexaload.model.workspace_boundary`; the batched numpy functions of
@@ -7,13 +7,22 @@ its independent references. Everything here is single-threaded and evaluates one
 time, so a design's results never depend on the other designs of a batch.
 
 Per-design inputs are packed by :func:`pack_mechanism`: joints ``A`` and ``B`` of shape
-``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _Q2`` of ``P`` (n, 14).
+``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _SENSE`` of ``P`` (n, 34).
 The arithmetic of the leg vectors and of the cheap tests follows the former numpy search
 operation for operation, so that its decisions (and hence the WSI) are reproduced bit for bit.
 
-Feasibility codes: -1 feasible, 0..4 the index into
+Feasibility codes: -1 feasible, 0..5 the index into
 :data:`~hexaload.model.feasibility.CONSTRAINTS` of the first violated constraint; legs 1..6 (0
-when the constraint is not a leg constraint).
+when the constraint is not a leg constraint); for ``leg_interference`` the "leg" is the body
+pair (1..72, :data:`hexaload.model.bodies.PAIRS` plus one).
+
+Legs with a body (SPEC §11.1): the 13 capsules of :mod:`hexaload.model.bodies`; a pair's
+distance is Ericson's closest points of two segments (plus, for nearly parallel segments, the
+four endpoint-to-segment distances). A pair of legs is skipped when the distance of the two
+whole leg axes, less the larger radii, already exceeds what is looked for. Gravity (§11.2):
+the weight wrench ``W_g`` is a second right-hand side of the batched SVD, so the leg forces
+``f F_n - F_g`` (push) and ``-f F_n - F_g`` (pull) come from the same decomposition as the
+transmission index.
 """
 
 from __future__ import annotations
@@ -51,17 +60,43 @@ _PSIMAX = 10  # psi_search_max, rad
 _Q0 = 11  # specimen point Q (x, y, z); z is NaN without a home pose
 _Q1 = 12
 _Q2 = 13
-_NP = 14
+_BODY = 14  # 1.0 when a diameter is set: interference is a feasibility condition
+_CLEAR = 15  # leg_clearance, mm
+_C = 16  # barrel length, mm
+_RB = 17  # barrel, rod and loading-rod radii, mm
+_RR = 18
+_RL = 19
+_FIT = 20  # -1.0 when the bodies fit the design, else the LIMIT_NAMES code of why not
+_GX = 21  # gravity, m/s^2
+_GY = 22
+_GZ = 23
+_M = 24  # moving mass, kg, and its centre (platform frame, mm)
+_CMX = 25
+_CMY = 26
+_CMZ = 27
+_MB = 28  # barrel mass (kg) and centre (mm from B_i); rod mass and centre (mm from A_i)
+_CB = 29
+_MR = 30
+_CR = 31
+_MASS = 32  # 1.0 when any mass is set
+_SENSE = 33  # test_force_sense: 0 push, 1 pull, 2 both
+_NP = 34
 
-_SINGULAR = 4
-_CAP = 5  # LIMIT_NAMES index of "psi_search_max"
-_NOHOME = 6  # LIMIT_NAMES index of "no_home_pose"
+_INTERF = 4
+_SINGULAR = 5
+_CAP = 6  # LIMIT_NAMES index of "psi_search_max"
+_NOHOME = 7  # LIMIT_NAMES index of "no_home_pose"
+_BARREL = 8  # LIMIT_NAMES index of "barrel_too_long"
+_NESTING = 9  # LIMIT_NAMES index of "diameters_not_nested"
+_SENSES = {"push": 0.0, "pull": 1.0, "both": 2.0}
 
 #: Columns of the float output of :func:`indices_batch`: WSI (rad), GSI (kN/um), GLI, peak leg
-#: force (N), min LSI (kN/um), min inverse condition.
-N_FLOAT_OUT = 6
-#: Columns of the integer output: limit code, index of the limit azimuth, limit leg.
-N_INT_OUT = 3
+#: force (N), min LSI (kN/um), min inverse condition, min leg clearance (mm), peak push and
+#: peak pull force (N).
+N_FLOAT_OUT = 9
+#: Columns of the integer output: limit code, index of the limit azimuth, limit leg, limit
+#: body pair (-1 when the limit is not ``leg_interference``).
+N_INT_OUT = 4
 
 #: Relative margin by which a bound on sigma_min/sigma_max must clear the singularity
 #: threshold before it decides without the exact singular values.
@@ -72,6 +107,9 @@ _JACOBI_TOL = 1e-14
 _JACOBI_MIN_SWEEPS = 4
 _JACOBI_MAX_SWEEPS = 40
 _N_PER_MM_PER_KN_PER_UM = 1e6
+#: Below this sin^2 of the angle between two segments, their four endpoint-to-segment
+#: distances are taken as well (the closest points of nearly parallel segments are ill-posed).
+_NEAR_PARALLEL = 1e-6
 
 #: Compiled once and cached on disk; IEEE division (x / 0 is inf, not an exception).
 _jit = njit(cache=True, error_model="numpy")
@@ -84,9 +122,11 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     -------
     A, B : ndarray, shape (n, 6, 3)
         Platform joints (moving frame) and base joints.
-    P : ndarray, shape (n, 14)
+    P : ndarray, shape (n, 34)
         Per-design scalars (see the module constants).
     """
+    from hexaload.model.design import leg_sizes_nest
+
     flat = lambda v: np.reshape(v, -1)  # noqa: E731
     L = flat(mech.rod_length)
     P = np.empty((L.size, _NP))
@@ -102,6 +142,24 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     P[:, _F] = flat(mech.test_force)
     P[:, _PSIMAX] = flat(mech.psi_search_max)
     P[:, _Q0 : _Q2 + 1] = np.reshape(mech.specimen_point, (-1, 3))
+    P[:, _BODY] = flat(mech.has_body).astype(float)
+    P[:, _CLEAR] = flat(mech.leg_clearance)
+    barrel = flat(mech.barrel_length)
+    P[:, _C] = barrel
+    P[:, _RB] = flat(mech.barrel_radius)
+    P[:, _RR] = flat(mech.rod_radius)
+    P[:, _RL] = flat(mech.loading_rod_radius)
+    nested = flat(leg_sizes_nest(2 * mech.barrel_radius, mech.rig_value("bore_diameter"), 2 * mech.rod_radius))
+    P[:, _FIT] = np.where(~(barrel < flat(mech.l_min)), _BARREL, np.where(nested, -1.0, _NESTING))
+    P[:, _GX : _GZ + 1] = np.reshape(mech.gravity, (-1, 3))
+    P[:, _M] = flat(mech.moving_mass)
+    P[:, _CMX : _CMZ + 1] = np.reshape(mech.moving_com, (-1, 3))
+    P[:, _MB] = flat(mech.barrel_mass)
+    P[:, _CB] = flat(mech.barrel_com)
+    P[:, _MR] = flat(mech.rod_mass)
+    P[:, _CR] = flat(mech.rod_com)
+    P[:, _MASS] = flat(mech.has_mass).astype(float)
+    P[:, _SENSE] = _SENSES[mech.force_sense]
     A = np.ascontiguousarray(np.reshape(mech.platform_joints, (-1, 6, 3)), dtype=float)
     B = np.ascontiguousarray(np.reshape(mech.base_joints, (-1, 6, 3)), dtype=float)
     return A, B, P
@@ -112,9 +170,9 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 @_jit
-def _legs(c, s, C, S, a, b, P, V, RA, length, nvec):
-    """Leg vectors ``V``, ``R a_i`` (``RA``), lengths and the direction ``n`` at the pose with
-    ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``."""
+def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
+    """Leg vectors ``V``, ``R a_i`` (``RA``), lengths, the direction ``n`` and ``R`` (``Rm``) at
+    the pose with ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``."""
     cm1 = c - 1.0
     # R = Rz(phi) Ry(psi) Rz(-phi): columns (r00, r10, r20), (r01, r11, r21), n
     r00 = 1.0 + C * C * cm1
@@ -129,6 +187,15 @@ def _legs(c, s, C, S, a, b, P, V, RA, length, nvec):
     nvec[0] = n0
     nvec[1] = n1
     nvec[2] = n2
+    Rm[0, 0] = r00
+    Rm[1, 0] = r10
+    Rm[2, 0] = r20
+    Rm[0, 1] = r01
+    Rm[1, 1] = r11
+    Rm[2, 1] = r21
+    Rm[0, 2] = n0
+    Rm[1, 2] = n1
+    Rm[2, 2] = n2
     sl = P[_SL]
     px = P[_Q0] - sl * n0
     py = P[_Q1] - sl * n1
@@ -187,6 +254,190 @@ def _lsi(P, V, length, nvec):
         c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
         total += ea / length[i] * c * c
     return total / _N_PER_MM_PER_KN_PER_UM
+
+
+@_jit
+def _point_segment(x0, x1, x2, a0, a1, a2, u0, u1, u2, uu):
+    """Distance from point x to the segment a + t u, t in [0, 1] (``uu = u . u > 0``)."""
+    t = min(max(((x0 - a0) * u0 + (x1 - a1) * u1 + (x2 - a2) * u2) / uu, 0.0), 1.0)
+    d0 = a0 + t * u0 - x0
+    d1 = a1 + t * u1 - x1
+    d2 = a2 + t * u2 - x2
+    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+
+
+@_jit
+def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
+    """Distance between the segments a + s u and b + t v (s, t in [0, 1]; u, v not zero).
+
+    Ericson's closest points (Real-Time Collision Detection, 5.1.9): the stationary ``s``
+    clamped, ``t`` for it clamped, ``s`` for that ``t`` clamped, and ``t`` once more; for nearly
+    parallel segments (sin^2 of their angle below ``_NEAR_PARALLEL``) also the four
+    endpoint-to-segment distances, which hold the minimum wherever it lies on an edge.
+    """
+    r0 = a0 - b0
+    r1 = a1 - b1
+    r2 = a2 - b2
+    A = u0 * u0 + u1 * u1 + u2 * u2
+    E = v0 * v0 + v1 * v1 + v2 * v2
+    B = u0 * v0 + u1 * v1 + u2 * v2
+    Cc = u0 * r0 + u1 * r1 + u2 * r2
+    F = v0 * r0 + v1 * r1 + v2 * r2
+    denom = A * E - B * B
+    s = min(max((B * F - Cc * E) / denom, 0.0), 1.0) if denom > 0.0 else 0.0
+    t = min(max((B * s + F) / E, 0.0), 1.0)
+    s = min(max((B * t - Cc) / A, 0.0), 1.0)
+    t = min(max((B * s + F) / E, 0.0), 1.0)
+    d0 = r0 + s * u0 - t * v0
+    d1 = r1 + s * u1 - t * v1
+    d2 = r2 + s * u2 - t * v2
+    d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    if denom < _NEAR_PARALLEL * A * E:
+        d = min(d, _point_segment(a0, a1, a2, b0, b1, b2, v0, v1, v2, E))
+        d = min(d, _point_segment(a0 + u0, a1 + u1, a2 + u2, b0, b1, b2, v0, v1, v2, E))
+        d = min(d, _point_segment(b0, b1, b2, a0, a1, a2, u0, u1, u2, A))
+        d = min(d, _point_segment(b0 + v0, b1 + v1, b2 + v2, a0, a1, a2, u0, u1, u2, A))
+    return d
+
+
+@_jit
+def _clearance(P, b, V, length, nvec, cutoff, seg):
+    """Smallest clearance (mm) of the 72 body pairs at the pose whose legs are in ``V`` and the
+    pair (0..71) where it occurs, in the pair order of :mod:`hexaload.model.bodies`.
+
+    Exact when it is below ``cutoff``; otherwise a value >= ``cutoff`` (inf, pair -1, when every
+    pair was skipped): a pair of legs (or a leg and the loading rod) is skipped when the
+    distance of their whole axes, less the larger radii, is not below the smallest clearance
+    found so far nor below ``cutoff``. ``seg`` is scratch (13, 7): start, direction, radius;
+    row 13 holds the hull factors.
+    """
+    hull = seg[13]
+    c = P[_C]
+    rb = P[_RB]
+    rr = P[_RR]
+    rl = P[_RL]
+    rmax = max(rb, rr)
+    for i in range(6):
+        f = c / length[i]
+        for k in range(3):
+            seg[2 * i, k] = b[i, k]
+            seg[2 * i, 3 + k] = f * V[i, k]
+            seg[2 * i + 1, k] = b[i, k] + f * V[i, k]
+            seg[2 * i + 1, 3 + k] = V[i, k] - f * V[i, k]
+        seg[2 * i, 6] = rb
+        seg[2 * i + 1, 6] = rr
+        # the leg's hull segment B_i -> B_i + max(1, c / l_i) V_i holds both bodies' segments
+        # (the barrel passes A_i only at a leg shorter than the barrel, never at a feasible pose)
+        hull[i] = max(1.0, f)
+    sl = P[_SL]
+    for k in range(3):
+        u = sl * nvec[k]
+        seg[12, k] = P[_Q0 + k] - u  # P
+        seg[12, 3 + k] = u  # Q - P
+    seg[12, 6] = rl
+    best = math.inf
+    kbest = -1
+    k = 0
+    for i in range(6):
+        for j in range(i + 1, 6):
+            lim = min(best, cutoff)
+            hi = hull[i]
+            hj = hull[j]
+            axes = _segment_distance(
+                b[i, 0], b[i, 1], b[i, 2], hi * V[i, 0], hi * V[i, 1], hi * V[i, 2],
+                b[j, 0], b[j, 1], b[j, 2], hj * V[j, 0], hj * V[j, 1], hj * V[j, 2],
+            )
+            if axes - 2.0 * rmax < lim:
+                for q in range(4):
+                    x = 2 * i + q // 2
+                    y = 2 * j + q % 2
+                    d = _segment_distance(
+                        seg[x, 0], seg[x, 1], seg[x, 2], seg[x, 3], seg[x, 4], seg[x, 5],
+                        seg[y, 0], seg[y, 1], seg[y, 2], seg[y, 3], seg[y, 4], seg[y, 5],
+                    ) - seg[x, 6] - seg[y, 6]
+                    if d < best:
+                        best = d
+                        kbest = k + q
+            k += 4
+    for i in range(6):
+        lim = min(best, cutoff)
+        hi = hull[i]
+        axes = _segment_distance(
+            b[i, 0], b[i, 1], b[i, 2], hi * V[i, 0], hi * V[i, 1], hi * V[i, 2],
+            seg[12, 0], seg[12, 1], seg[12, 2], seg[12, 3], seg[12, 4], seg[12, 5],
+        )
+        if axes - rmax - rl < lim:
+            for q in range(2):
+                x = 2 * i + q
+                d = _segment_distance(
+                    seg[x, 0], seg[x, 1], seg[x, 2], seg[x, 3], seg[x, 4], seg[x, 5],
+                    seg[12, 0], seg[12, 1], seg[12, 2], seg[12, 3], seg[12, 4], seg[12, 5],
+                ) - seg[x, 6] - rl
+                if d < best:
+                    best = d
+                    kbest = k + q
+        k += 2
+    return best, kbest
+
+
+@_jit
+def _interferes(P, b, V, length, nvec, seg):
+    """Interference test of a pose (SPEC §11.1): ``(True, pair)`` when a clearance is below
+    ``leg_clearance`` on a rig with a body; ``(False, -1)`` otherwise."""
+    if not (P[_BODY] > 0.0):
+        return False, -1
+    cl, kp = _clearance(P, b, V, length, nvec, P[_CLEAR], seg)
+    if not (cl >= P[_CLEAR]):
+        return True, kp
+    return False, -1
+
+
+@_jit
+def _gravity(P, V, RA, length, Rm, wg):
+    """The weight wrench ``W_g`` on the platform (SPEC §11.2) into ``wg`` (N, N mm about P);
+    zeros without masses."""
+    for k in range(6):
+        wg[k] = 0.0
+    if not (P[_MASS] > 0.0):
+        return
+    g0 = P[_GX]
+    g1 = P[_GY]
+    g2 = P[_GZ]
+    m = P[_M]
+    mb_cb = P[_MB] * P[_CB]
+    mr = P[_MR]
+    mr_cr = mr * P[_CR]
+    c0 = Rm[0, 0] * P[_CMX] + Rm[0, 1] * P[_CMY] + Rm[0, 2] * P[_CMZ]
+    c1 = Rm[1, 0] * P[_CMX] + Rm[1, 1] * P[_CMY] + Rm[1, 2] * P[_CMZ]
+    c2 = Rm[2, 0] * P[_CMX] + Rm[2, 1] * P[_CMY] + Rm[2, 2] * P[_CMZ]
+    f0 = m * g0
+    f1 = m * g1
+    f2 = m * g2
+    m0 = c1 * f2 - c2 * f1
+    m1 = c2 * f0 - c0 * f2
+    m2 = c0 * f1 - c1 * f0
+    for i in range(6):
+        li = length[i]
+        s0 = V[i, 0] / li
+        s1 = V[i, 1] / li
+        s2 = V[i, 2] / li
+        coef = (mb_cb - mr_cr) / li
+        gs = g0 * s0 + g1 * s1 + g2 * s2
+        G0 = mr * g0 + coef * (g0 - gs * s0)
+        G1 = mr * g1 + coef * (g1 - gs * s1)
+        G2 = mr * g2 + coef * (g2 - gs * s2)
+        f0 += G0
+        f1 += G1
+        f2 += G2
+        m0 += RA[i, 1] * G2 - RA[i, 2] * G1
+        m1 += RA[i, 2] * G0 - RA[i, 0] * G2
+        m2 += RA[i, 0] * G1 - RA[i, 1] * G0
+    wg[0] = f0
+    wg[1] = f1
+    wg[2] = f2
+    wg[3] = m0
+    wg[4] = m1
+    wg[5] = m2
 
 
 @_jit
@@ -296,15 +547,21 @@ def _batch_alloc(m):
         np.empty((6, m)),  # column norms squared
         np.empty((5, m)),  # per-pair scratch: |a_p|^2, |a_q|^2, a_p . a_q, cos, sin
         np.empty(m),  # rho out
-        np.empty(m),  # max |F_i| out
+        np.empty(m),  # max |F_i| out (unit force along n, no gravity)
+        np.empty((6, m)),  # y2 = V^T (W_g force, W_g moment / r), rotated with the columns
+        np.empty(m),  # max |F_i| out with the test force and gravity
+        np.empty(m),  # max(0, max F_i) out: the largest push
+        np.empty(m),  # max(0, max -F_i) out: the largest pull
     )
 
 
 @_jit
-def _batch_put(work, k, Jn, nvec):
-    """Put matrix ``Jn`` and the force direction ``n`` into slot ``k`` of a batch."""
+def _batch_put(work, k, Jn, nvec, wg, r):
+    """Put matrix ``Jn``, the force direction ``n`` and the weight wrench ``wg`` (moments
+    scaled by ``1 / r`` as ``Jn``'s columns are) into slot ``k`` of a batch."""
     W = work[0]
     y = work[1]
+    y2 = work[6]
     for i in range(6):
         for j in range(6):
             W[i, j, k] = Jn[i, j]
@@ -314,6 +571,12 @@ def _batch_put(work, k, Jn, nvec):
     y[3, k] = 0.0
     y[4, k] = 0.0
     y[5, k] = 0.0
+    y2[0, k] = wg[0]
+    y2[1, k] = wg[1]
+    y2[2, k] = wg[2]
+    y2[3, k] = wg[3] / r
+    y2[4, k] = wg[4] / r
+    y2[5, k] = wg[5] / r
 
 
 @_jit
@@ -335,7 +598,12 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
     is 1 for a matrix whose columns are orthogonal to ``_JACOBI_TOL`` (0 otherwise, or when
     no check ran).
     """
-    W, y, nrm, pair, conv, _ = work
+    W = work[0]
+    y = work[1]
+    nrm = work[2]
+    pair = work[3]
+    conv = work[4]
+    y2 = work[6]
     for k in range(nb):
         conv[k] = 0.0
     for sweep in range(max_sweeps + 1):
@@ -397,23 +665,41 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                     yq = y[q, k]
                     y[p, k] = c * yp - sn * yq
                     y[q, k] = sn * yp + c * yq
+                    yp = y2[p, k]
+                    yq = y2[q, k]
+                    y2[p, k] = c * yp - sn * yq
+                    y2[q, k] = sn * yp + c * yq
 
 
 @_jit
-def _batch_svd(work, nb, spare):
-    """``rho = sigma_min / sigma_max`` and ``max_i |F_i|`` for ``Jn^T F = (n, 0)`` of the first
-    ``nb`` matrices held in ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`).
+def _batch_svd(work, nb, spare, f, sense):
+    """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
+    ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`).
 
     One-sided (Hestenes) Jacobi: plane rotations from the right, ``Jn V = W``, until every pair
     of columns of ``W`` is orthogonal to ``_JACOBI_TOL`` (checked on the columns themselves);
     the singular values are the column norms, to high relative accuracy. With ``Jn = W V^T``,
-    ``F = W diag(|w_j|^-2) V^T (n, 0)``; ``y = V^T (n, 0)`` is rotated along with the columns,
-    so ``V`` itself is never formed. Every loop over the batch is innermost, so the compiler
-    vectorises it. The batch runs ``_JACOBI_MIN_SWEEPS`` sweeps; the few matrices that need
-    more continue one by one in ``spare`` (a work of size >= 1, not ``work`` itself). A matrix
-    with a zero singular value gets ``rho = 0`` and ``max |F| = inf``.
+    ``F = W diag(|w_j|^-2) V^T w`` solves ``Jn^T F = w``; ``y = V^T (n, 0)`` and ``y2 = V^T w_g``
+    are rotated along with the columns, so ``V`` itself is never formed. Every loop over the
+    batch is innermost, so the compiler vectorises it. The batch runs ``_JACOBI_MIN_SWEEPS``
+    sweeps; the few matrices that need more continue one by one in ``spare`` (a work of size
+    >= 1, not ``work`` itself).
+
+    Outputs per matrix: ``max |F_n|`` of the unit force along n (``work[5]``), and with the test
+    force ``f`` of sense ``sense`` (0 push ``f F_n - F_g``, 1 pull ``-f F_n - F_g``, 2 both) and
+    the weight: ``max |F|`` (``work[7]``), the largest push ``max(0, max F)`` (``work[8]``) and
+    pull ``max(0, max -F)`` (``work[9]``). A matrix with a zero singular value gets ``rho = 0``
+    and infinite forces.
     """
-    W, y, nrm, pair, rho, fmax = work
+    W = work[0]
+    y = work[1]
+    nrm = work[2]
+    rho = work[4]
+    fmax = work[5]
+    y2 = work[6]
+    fabs = work[7]
+    fpush = work[8]
+    fpull = work[9]
     if nb == 0:
         return
     if nb == 1:
@@ -422,12 +708,13 @@ def _batch_svd(work, nb, spare):
             _column_norms(W, nrm, 1)
     else:
         _jacobi_sweeps(work, nb, _JACOBI_MIN_SWEEPS, _JACOBI_MIN_SWEEPS)
-        W1, y1, nrm1 = spare[0], spare[1], spare[2]
+        W1, y1, nrm1, y21 = spare[0], spare[1], spare[2], spare[6]
         for k in range(nb):
             if rho[k] == 1.0:
                 continue
             for i in range(6):
                 y1[i, 0] = y[i, k]
+                y21[i, 0] = y2[i, k]
                 for j in range(6):
                     W1[i, j, 0] = W[i, j, k]
             _jacobi_sweeps(spare, 1, 0, _JACOBI_MAX_SWEEPS)
@@ -435,6 +722,7 @@ def _batch_svd(work, nb, spare):
                 _column_norms(W1, nrm1, 1)
             for i in range(6):
                 y[i, k] = y1[i, 0]
+                y2[i, k] = y21[i, 0]
                 nrm[i, k] = nrm1[i, 0]
                 for j in range(6):
                     W[i, j, k] = W1[i, j, 0]
@@ -447,19 +735,41 @@ def _batch_svd(work, nb, spare):
         rho[k] = math.sqrt(smin / smax) if smax > 0.0 else 0.0
         if not (smin > 0.0):
             fmax[k] = math.inf
+            fabs[k] = math.inf
+            fpush[k] = math.inf
+            fpull[k] = math.inf
             continue
-        f = 0.0
+        fn = 0.0
+        fa = 0.0
+        fp = 0.0
+        fq = 0.0
         for i in range(6):
             fi = 0.0
+            gi = 0.0
             for j in range(6):
                 fi += W[i, j, k] * (y[j, k] / nrm[j, k])
-            f = max(f, abs(fi))
-        fmax[k] = f
+                gi += W[i, j, k] * (y2[j, k] / nrm[j, k])
+            fn = max(fn, abs(fi))
+            if sense != 1.0:
+                F = f * fi - gi
+                fa = max(fa, abs(F))
+                fp = max(fp, F)
+                fq = max(fq, -F)
+            if sense != 0.0:
+                F = -f * fi - gi
+                fa = max(fa, abs(F))
+                fp = max(fp, F)
+                fq = max(fq, -F)
+        fmax[k] = fn
+        fabs[k] = fa
+        fpush[k] = fp
+        fpull[k] = fq
 
 
 @_jit
 def _scalar_work():
-    """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6)."""
+    """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
+    weight wrench (6), body segments (13, 7) and hull factors (a 14th row), a zero wrench (6)."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -468,11 +778,15 @@ def _scalar_work():
         np.empty((6, 6)),
         np.empty((6, 6)),
         np.empty((6, 6)),
+        np.empty((3, 3)),
+        np.empty(6),
+        np.empty((14, 7)),
+        np.zeros(6),
     )
 
 
 @_jit
-def _singular_jn(thr, Jn, nvec, M, Inv, batch1):
+def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
     """Singularity test of a finite normalised Jacobian ``Jn``.
 
     The ratio is bounded from the Frobenius norms of ``Jn`` and its inverse; the exact value
@@ -487,28 +801,32 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1):
         return False
     if hi < thr:
         return True
-    _batch_put(batch1, 0, Jn, nvec)
-    _batch_svd(batch1, 1, batch1)
+    _batch_put(batch1, 0, Jn, nvec, zero, 1.0)
+    _batch_svd(batch1, 1, batch1, 1.0, 0.0)
     return not (batch1[4][0] >= thr)
 
 
 @_jit
 def _singular_one(P, sw, batch1):
     """Singularity test at the pose whose legs are in ``sw`` (the cheap tests passed)."""
-    V, RA, length, nvec, Jn, M, Inv = sw
+    V, RA, length, nvec, Jn, M, Inv = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6]
     if not _normalised_jacobian(P, V, RA, length, Jn):
         return not (0.0 >= P[_THR])
-    return _singular_jn(P[_THR], Jn, nvec, M, Inv, batch1)
+    return _singular_jn(P[_THR], Jn, nvec, M, Inv, batch1, sw[10])
 
 
 @_jit
 def _code(c, s, C, S, a, b, P, sw, batch1):
-    """Full feasibility code and leg at one pose (the statics only when the cheap tests pass)."""
-    V, RA, length, nvec = sw[0], sw[1], sw[2], sw[3]
-    _legs(c, s, C, S, a, b, P, V, RA, length, nvec)
+    """Full feasibility code and leg (the pair plus one for interference) at one pose; the
+    interference and the statics only when the cheap tests pass."""
+    V, RA, length, nvec, Rm = sw[0], sw[1], sw[2], sw[3], sw[7]
+    _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm)
     code, leg = _cheap(P, V, length, nvec)
     if code >= 0:
         return code, leg
+    hit, kp = _interferes(P, b, V, length, nvec, sw[9])
+    if hit:
+        return _INTERF, kp + 1
     if _singular_one(P, sw, batch1):
         return _SINGULAR, 0
     return -1, 0
@@ -553,16 +871,29 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 @_jit
 def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, outf, outi):
     nphi = cphi.size
-    V, RA, length, nvec, Jn, M, Inv = sw
+    V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = sw
     rho_b = batch[4]
     fmax_b = batch[5]
+    fabs_b = batch[7]
+    fpush_b = batch[8]
+    fpull_b = batch[9]
+    f = P[_F]
+    sense = P[_SENSE]
+    body = P[_BODY] > 0.0
+    clear = P[_CLEAR]
+    r = P[_R]
     for j in range(N_FLOAT_OUT):
         outf[j] = math.nan
     outi[0] = _NOHOME
     outi[1] = 0
     outi[2] = 0
+    outi[3] = -1
     if not math.isfinite(P[_Q2]):
         outf[0] = 0.0
+        return
+    if P[_FIT] >= 0.0:  # the leg bodies do not fit the design: no pose is feasible
+        outf[0] = 0.0
+        outi[0] = int(P[_FIT])
         return
     psi_max = P[_PSIMAX]
     thr = P[_THR]
@@ -572,11 +903,17 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     ray_code = np.full(nphi, -1, dtype=np.int64)
     ray_leg = np.zeros(nphi, dtype=np.int64)
     ring_fmax = np.zeros(K)  # max_i |F_i| (unit force) over the feasible poses of a ring
+    ring_abs = np.zeros(K)  # the same with the test force and gravity
+    ring_push = np.zeros(K)
+    ring_pull = np.zeros(K)
     ring_lsi = np.full(K, math.inf)
     ring_rho = np.full(K, math.inf)
+    ring_clear = np.full(K, math.inf)
     slot = np.empty(nphi, dtype=np.int64)
     slot_lsi = np.empty(nphi)
+    slot_clear = np.empty(nphi)
     k_bad = K
+    clear_run = math.inf  # smallest clearance so far over the scanned rings
     for kr in range(K):
         psi = _scan_angle(kr, step, psi_max)
         c = math.cos(psi)
@@ -585,16 +922,28 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         nb = 0
         any_bad = False
         for j in range(n_eval):
-            _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec)
+            _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
             code, leg = _cheap(P, V, length, nvec)
             if code >= 0:
                 ray_code[j] = code
                 ray_leg[j] = leg
                 any_bad = True
-            elif _normalised_jacobian(P, V, RA, length, Jn):
-                _batch_put(batch, nb, Jn, nvec)
+                continue
+            # exact below the smallest clearance so far (the index) and below leg_clearance
+            # (the feasibility of a rig with a body)
+            cl, kp = _clearance(P, b, V, length, nvec, max(clear, clear_run) if body else clear_run, seg)
+            if body and not (cl >= clear):
+                ray_code[j] = _INTERF
+                ray_leg[j] = kp + 1
+                any_bad = True
+                continue
+            clear_run = min(clear_run, cl)
+            if _normalised_jacobian(P, V, RA, length, Jn):
+                _gravity(P, V, RA, length, Rm, wg)
+                _batch_put(batch, nb, Jn, nvec, wg, r)
                 slot[nb] = j
                 slot_lsi[nb] = _lsi(P, V, length, nvec)
+                slot_clear[nb] = cl
                 nb += 1
             elif not (0.0 >= thr):
                 ray_code[j] = _SINGULAR
@@ -609,11 +958,11 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                         Jn[i, jj] = W[i, jj, m]
                 for i in range(3):
                     nvec[i] = y[i, m]  # still (n, 0): the batch was not rotated
-                if _singular_jn(thr, Jn, nvec, M, Inv, batch1):
+                if _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0
             nb = 0
-        _batch_svd(batch, nb, batch1)
+        _batch_svd(batch, nb, batch1, f, sense)
         for m in range(nb):
             j = slot[m]
             if not (rho_b[m] >= thr):
@@ -622,8 +971,12 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 any_bad = True
             else:
                 ring_fmax[kr] = max(ring_fmax[kr], fmax_b[m])
+                ring_abs[kr] = max(ring_abs[kr], fabs_b[m])
+                ring_push[kr] = max(ring_push[kr], fpush_b[m])
+                ring_pull[kr] = max(ring_pull[kr], fpull_b[m])
                 ring_lsi[kr] = min(ring_lsi[kr], slot_lsi[m])
                 ring_rho[kr] = min(ring_rho[kr], rho_b[m])
+                ring_clear[kr] = min(ring_clear[kr], slot_clear[m])
         if kr == 0 and any_bad:
             for j in range(1, nphi):
                 ray_code[j] = ray_code[0]
@@ -679,7 +1032,11 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     outf[0] = wsi
     outi[0] = limit
     outi[1] = j_min
-    outi[2] = limit_leg
+    if limit == _INTERF:
+        outi[2] = 0
+        outi[3] = limit_leg - 1
+    else:
+        outi[2] = limit_leg
 
     # ---- GSI: Gauss-Legendre in u = 1 - cos psi times the azimuth grid -------------------------
     umax = 1.0 - math.cos(wsi)
@@ -690,43 +1047,63 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         c = math.cos(psi)
         s = math.sin(psi)
         for j in range(nphi):
-            _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec)
+            _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
             gsi += _lsi(P, V, length, nvec) * (gw[g] * wphi[j] / 2.0)
     outf[1] = gsi
 
     # ---- the GLI pose set: the scan rings inside the cap (the pole included) and the boundary
     # ring psi = WSI at every azimuth (feasible or not) ------------------------------------------
     fmax_set = 0.0
+    abs_set = 0.0
+    push_set = 0.0
+    pull_set = 0.0
     lsi_min = math.inf
     rho_min = math.inf
+    clear_min = math.inf
     for kr in range(min(k_bad, K)):
         if _scan_angle(kr, step, psi_max) < wsi:
             fmax_set = max(fmax_set, ring_fmax[kr])
+            abs_set = max(abs_set, ring_abs[kr])
+            push_set = max(push_set, ring_push[kr])
+            pull_set = max(pull_set, ring_pull[kr])
             lsi_min = min(lsi_min, ring_lsi[kr])
             rho_min = min(rho_min, ring_rho[kr])
+            clear_min = min(clear_min, ring_clear[kr])
     c = math.cos(wsi)
     s = math.sin(wsi)
     n_eval = 1 if wsi == 0.0 else nphi
     nb = 0
     for j in range(n_eval):
-        _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec)
+        _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
         lsi_min = min(lsi_min, _lsi(P, V, length, nvec))
+        cl, kp = _clearance(P, b, V, length, nvec, clear_min, seg)
+        clear_min = min(clear_min, cl)
         if _normalised_jacobian(P, V, RA, length, Jn):
-            _batch_put(batch, nb, Jn, nvec)
+            _gravity(P, V, RA, length, Rm, wg)
+            _batch_put(batch, nb, Jn, nvec, wg, r)
             nb += 1
         else:
             fmax_set = math.inf
+            abs_set = math.inf
+            push_set = math.inf
+            pull_set = math.inf
             rho_min = 0.0
-    _batch_svd(batch, nb, batch1)
+    _batch_svd(batch, nb, batch1, f, sense)
     for m in range(nb):
         fmax_set = max(fmax_set, fmax_b[m])
+        abs_set = max(abs_set, fabs_b[m])
+        push_set = max(push_set, fpush_b[m])
+        pull_set = max(pull_set, fpull_b[m])
         rho_min = min(rho_min, rho_b[m])
     outf[2] = 1.0 / fmax_set  # 0 where a Jacobian cannot be inverted
     if wsi == 0.0:
         return  # SPEC §5a: the further indices are NaN without a cap
-    outf[3] = P[_F] * fmax_set
+    outf[3] = abs_set
     outf[4] = lsi_min
     outf[5] = rho_min
+    outf[6] = clear_min
+    outf[7] = push_set
+    outf[8] = pull_set
 
 
 @_jit
@@ -777,6 +1154,11 @@ def boundary_batch(A, B, P, phi, frac, step, n_iter, psi_b, limit):
         p = P[i]
         psi_max = p[_PSIMAX]
         K = _scan_length(psi_max, step)
+        if p[_FIT] >= 0.0:  # the leg bodies do not fit: no pose is feasible
+            for j in range(phi.size):
+                psi_b[i, j] = 0.0
+                limit[i, j] = int(p[_FIT])
+            continue
         for j in range(phi.size):
             C = math.cos(phi[j])
             S = math.sin(phi[j])
@@ -813,7 +1195,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
     cannot be inverted) and NaN elsewhere.
     """
     sw = _scalar_work()
-    V, RA, length, nvec, Jn = sw[0], sw[1], sw[2], sw[3], sw[4]
+    V, RA, length, nvec, Jn, zero = sw[0], sw[1], sw[2], sw[3], sw[4], sw[10]
     batch1 = _batch_alloc(1)
     for i in range(A.shape[0]):
         for j in range(psi.shape[1]):
@@ -825,8 +1207,8 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1, 0, Jn, nvec)
-                    _batch_svd(batch1, 1, batch1)
+                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0)
+                    _batch_svd(batch1, 1, batch1, 1.0, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
             code[i, j] = c
@@ -839,7 +1221,36 @@ def inverse_condition_batch(Jn):
     n = Jn.shape[0]
     work = _batch_alloc(max(n, 1))
     nvec = np.zeros(3)
+    zero = np.zeros(6)
     for k in range(n):
-        _batch_put(work, k, Jn[k], nvec)
-    _batch_svd(work, n, _batch_alloc(1))
+        _batch_put(work, k, Jn[k], nvec, zero, 1.0)
+    _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0)
     return work[4][:n].copy()
+
+
+@_jit
+def segment_distance_batch(p1, u1, p2, u2):
+    """The kernel's distance between segments ``p1 + s u1`` and ``p2 + t u2`` (arrays (k, 3))."""
+    n = p1.shape[0]
+    out = np.empty(n)
+    for k in range(n):
+        out[k] = _segment_distance(
+            p1[k, 0], p1[k, 1], p1[k, 2], u1[k, 0], u1[k, 1], u1[k, 2],
+            p2[k, 0], p2[k, 1], p2[k, 2], u2[k, 0], u2[k, 1], u2[k, 2],
+        )
+    return out
+
+
+@_jit
+def clearance_batch(A, B, P, psi, phi, cutoff, clear, pair):
+    """Smallest body-pair clearance (mm) and its pair at poses ``(psi, phi)`` (n, m) of n
+    designs, as the search computes it: exact below ``cutoff`` (pass inf for every pose)."""
+    sw = _scalar_work()
+    V, RA, length, nvec, Rm, seg = sw[0], sw[1], sw[2], sw[3], sw[7], sw[9]
+    for i in range(A.shape[0]):
+        for j in range(psi.shape[1]):
+            _legs(
+                math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
+                A[i], B[i], P[i], V, RA, length, nvec, Rm,
+            )
+            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, cutoff, seg)

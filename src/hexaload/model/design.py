@@ -12,11 +12,17 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from hexaload import paper
 from hexaload.io.config import StrictTypes, build_model, format_validation_error, read_toml_table
-from hexaload.model.vocabulary import GENE_NAMES, GENE_UNITS, RIG_PARAMETER_NAMES, RIG_PARAMETER_UNITS
+from hexaload.model.vocabulary import (
+    GENE_NAMES,
+    GENE_UNITS,
+    RIG_PARAMETER_NAMES,
+    RIG_PARAMETER_UNITS,
+    RIG_VECTOR_PARAMETERS,
+)
 from hexaload.validation import Interval, plain
 
 __all__ = [
@@ -26,6 +32,7 @@ __all__ = [
     "GENE_VALIDITY",
     "GENE_UNITS",
     "Design",
+    "Joints",
     "RIG_PARAMETER_NAMES",
     "Rig",
     "check_design_array",
@@ -77,7 +84,8 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
 
 
-# Physical ranges of the rig parameters: (low, high, unit, low-is-open).
+# Physical ranges of the rig parameters: (low, high, unit, low-is-open). The components of a
+# 3-vector parameter (gravity_x, ...) have the range of each component.
 _RIG_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "base_radius": (0.0, 10_000.0, "mm", True),
     "dead_length": (0.0, 10_000.0, "mm", False),
@@ -88,13 +96,135 @@ _RIG_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "test_force": (0.0, 1e9, "N", True),
     "min_inverse_condition": (0.0, 1.0, "", False),
     "psi_search_max": (0.0, 90.0, "deg", True),
+    "barrel_length": (0.0, 10_000.0, "mm", True),
+    "barrel_diameter": (0.0, 5_000.0, "mm", False),
+    "bore_diameter": (0.0, 5_000.0, "mm", False),
+    "rod_diameter": (0.0, 5_000.0, "mm", False),
+    "loading_rod_diameter": (0.0, 5_000.0, "mm", False),
+    "leg_clearance": (0.0, 1_000.0, "mm", False),
+    "gravity_x": (-1_000.0, 1_000.0, "m/s²", False),
+    "gravity_y": (-1_000.0, 1_000.0, "m/s²", False),
+    "gravity_z": (-1_000.0, 1_000.0, "m/s²", False),
+    "moving_mass": (0.0, 1e6, "kg", False),
+    "moving_com_x": (-10_000.0, 10_000.0, "mm", False),
+    "moving_com_y": (-10_000.0, 10_000.0, "mm", False),
+    "moving_com_z": (-10_000.0, 10_000.0, "mm", False),
+    "barrel_mass": (0.0, 1e5, "kg", False),
+    "barrel_com": (0.0, 10_000.0, "mm", False),
+    "rod_mass": (0.0, 1e5, "kg", False),
+    "rod_com": (0.0, 10_000.0, "mm", False),
 }
 assert tuple(_RIG_RANGES) == RIG_PARAMETER_NAMES
 assert all(_RIG_RANGES[k][2] == RIG_PARAMETER_UNITS[k] for k in RIG_PARAMETER_NAMES)
 
+#: Scalar fields of :class:`Rig` that are numeric rig parameters (the vector ones are split).
+_SCALAR_FIELDS: tuple[str, ...] = tuple(
+    k for k in RIG_PARAMETER_NAMES if not any(k in comps for comps in RIG_VECTOR_PARAMETERS.values())
+)
+#: Fields whose default is derived from the design (None in :class:`Rig`, NaN in arrays).
+_DERIVED_DEFAULTS: dict[str, str] = {
+    "barrel_length": "0.9 l_min",
+    "barrel_com": "barrel_length / 2",
+    "rod_com": "stroke / 2",
+}
+#: The physical-rig fields of SPEC §11-12: left out of the rig's record (``model_dump``) while
+#: at their defaults, so that the run folders of the paper's model (legs are lines, nothing
+#: weighs anything) record exactly what they recorded before these parameters existed.
+_PHYSICAL_DEFAULTS: dict[str, Any] = {
+    "barrel_length": None,
+    "barrel_diameter": 0.0,
+    "bore_diameter": 0.0,
+    "rod_diameter": 0.0,
+    "loading_rod_diameter": 0.0,
+    "leg_clearance": 5.0,
+    "gravity": (0.0, 0.0, -9.81),
+    "moving_mass": 0.0,
+    "moving_com": (0.0, 0.0, 0.0),
+    "barrel_mass": 0.0,
+    "barrel_com": None,
+    "rod_mass": 0.0,
+    "rod_com": None,
+    "test_force_sense": "push",
+    "joints": None,
+    "leg_offsets": (0.0,) * 6,
+}
+
+
+def _physical(name: str):
+    """A physical-rig field: its default, left out of ``model_dump`` while at it."""
+    default = _PHYSICAL_DEFAULTS[name]
+
+    def at_default(value: Any) -> bool:
+        if isinstance(value, BaseModel) or isinstance(default, BaseModel):
+            return value is default
+        return value == default
+
+    return Field(default, exclude_if=at_default)
+
+
+def _check_number(name: str, value: Any, *, allow_none: bool = False) -> float | None:
+    """``value`` as a float within ``_RIG_RANGES[name]``, or the one range message."""
+    low, high, unit, open_low = _RIG_RANGES[name]
+    if value is None and allow_none:
+        return None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(_range_error(name, low, high, unit, value, open_low=open_low)) from None
+    if isinstance(value, bool) or not math.isfinite(x) or x > high or x < low or (open_low and x == low):
+        raise ValueError(_range_error(name, low, high, unit, value, open_low=open_low))
+    return x
+
+
+def _check_points(name: str, value: Any, count: int) -> tuple[tuple[float, float, float], ...]:
+    """``count`` points of three finite numbers each (mm)."""
+    try:
+        rows = [list(r) for r in value]
+    except TypeError:
+        rows = None
+    if rows is None or len(rows) != count or any(len(r) != 3 for r in rows):
+        raise ValueError(f"{name} must be {count} points of 3 numbers each ([x, y, z] in mm), got {value!r}")
+    out = []
+    for i, r in enumerate(rows):
+        pt = []
+        for v in r:
+            try:
+                x = float(v)
+            except (TypeError, ValueError):
+                x = math.nan
+            if isinstance(v, bool | str) or not math.isfinite(x) or abs(x) > 1e5:
+                raise ValueError(f"{name} point {i + 1} must be 3 numbers in [-100000, 100000] mm, got {plain(v)}")
+            pt.append(x)
+        out.append(tuple(pt))
+    return tuple(out)  # type: ignore[return-value]
+
+
+class Joints(_Frozen):
+    """Measured joint centres of a built rig (SPEC §12), replacing the layout of SPEC §1.
+
+    Attributes
+    ----------
+    base : tuple of 6 (x, y, z)
+        B_1..B_6 in the base frame, mm.
+    platform : tuple of 6 (x, y, z)
+        A_1..A_6 in the platform frame (origin P), mm.
+    """
+
+    base: tuple[tuple[float, float, float], ...]
+    platform: tuple[tuple[float, float, float], ...]
+
+    @field_validator("base", "platform", mode="before")
+    @classmethod
+    def _check(cls, value: Any, info) -> tuple:
+        return _check_points(f"joints.{info.field_name}", value, 6)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(base, platform)`` as float arrays of shape (6, 3), mm."""
+        return np.array(self.base, dtype=float), np.array(self.platform, dtype=float)
+
 
 class Rig(StrictTypes, _Frozen):
-    """Rig parameters, fixed during an optimisation (SPEC §1 and §8).
+    """Rig parameters, fixed during an optimisation (SPEC §1, §8, §11 and §12).
 
     Attributes
     ----------
@@ -117,6 +247,35 @@ class Rig(StrictTypes, _Frozen):
         Singularity threshold on ``sigma_min / sigma_max`` of the normalised Jacobian.
     psi_search_max : float
         Largest polar angle searched for the workspace, deg.
+    barrel_length : float or None
+        Barrel length c from the base joint centre along the leg, mm (SPEC §11); None: 0.9 l_min.
+        A design with ``l_min <= c`` has no room for its rod.
+    barrel_diameter, bore_diameter, rod_diameter, loading_rod_diameter : float
+        Outer barrel diameter D_b, piston bore D, rod diameter d and the diameter of the
+        loading rod P -> Q, mm; 0 = a line (SPEC §11). Nested: ``bore < barrel`` when a bore is
+        set, ``rod < bore`` (or ``rod < barrel`` without a bore).
+    leg_clearance : float
+        Smallest clearance between two bodies for a feasible pose, mm, when any diameter is set
+        (SPEC §11.1).
+    gravity : (float, float, float)
+        Gravity g in the base frame, m/s² (default a rig standing on the floor).
+    moving_mass : float
+        Mass of platform, loading rod, fixture and load cell, kg.
+    moving_com : (float, float, float)
+        Their centre of mass in the platform frame from P, mm.
+    barrel_mass, rod_mass : float
+        Mass of each leg's barrel and rod, kg.
+    barrel_com : float or None
+        Barrel centre of mass, mm from B_i along the leg; None: barrel_length / 2.
+    rod_com : float or None
+        Rod centre of mass, mm from A_i back along the leg; None: stroke / 2.
+    test_force_sense : {"push", "pull", "both"}
+        The test force pushes the specimen along n (SPEC §3), pulls it, or both (the worse of
+        the two per index).
+    joints : Joints or None
+        Measured joint centres (SPEC §12); None: the layout of SPEC §1.
+    leg_offsets : tuple of 6 float
+        Leg offsets o_i of a calibrated rig, mm: the controller reads ``|l_i| - o_i``.
     """
 
     # Defaults from the calibration study against the paper's Table 4 (SPEC §8, docs/calibration.md):
@@ -132,18 +291,53 @@ class Rig(StrictTypes, _Frozen):
     test_force: float = 10_000.0
     min_inverse_condition: float = 0.01
     psi_search_max: float = 60.0
+    # the physical rig (SPEC §11, §12); the defaults leave the paper's model unchanged
+    barrel_length: float | None = _physical("barrel_length")
+    barrel_diameter: float = _physical("barrel_diameter")
+    bore_diameter: float = _physical("bore_diameter")
+    rod_diameter: float = _physical("rod_diameter")
+    loading_rod_diameter: float = _physical("loading_rod_diameter")
+    leg_clearance: float = _physical("leg_clearance")
+    gravity: tuple[float, float, float] = _physical("gravity")
+    moving_mass: float = _physical("moving_mass")
+    moving_com: tuple[float, float, float] = _physical("moving_com")
+    barrel_mass: float = _physical("barrel_mass")
+    barrel_com: float | None = _physical("barrel_com")
+    rod_mass: float = _physical("rod_mass")
+    rod_com: float | None = _physical("rod_com")
+    test_force_sense: Literal["push", "pull", "both"] = _physical("test_force_sense")
+    joints: Joints | None = _physical("joints")
+    leg_offsets: tuple[float, float, float, float, float, float] = _physical("leg_offsets")
 
-    @field_validator(*_RIG_RANGES, mode="before")
+    @field_validator(*_SCALAR_FIELDS, mode="before")
     @classmethod
-    def _check_range(cls, value: Any, info) -> float:
-        low, high, unit, open_low = _RIG_RANGES[info.field_name]
-        try:
-            x = float(value)
-        except (TypeError, ValueError):
-            raise ValueError(_range_error(info.field_name, low, high, unit, value, open_low=open_low)) from None
-        if isinstance(value, bool) or not math.isfinite(x) or x > high or x < low or (open_low and x == low):
-            raise ValueError(_range_error(info.field_name, low, high, unit, value, open_low=open_low))
-        return x
+    def _check_range(cls, value: Any, info) -> float | None:
+        return _check_number(info.field_name, value, allow_none=info.field_name in _DERIVED_DEFAULTS)
+
+    @field_validator(*RIG_VECTOR_PARAMETERS, mode="before")
+    @classmethod
+    def _check_vector(cls, value: Any, info) -> tuple[float, float, float]:
+        comps = RIG_VECTOR_PARAMETERS[info.field_name]
+        unit = RIG_PARAMETER_UNITS[comps[0]]
+        if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != 3:
+            raise ValueError(f"{info.field_name} must be 3 numbers [x, y, z] in {unit}, got {plain(value)}")
+        return tuple(_check_number(c, v) for c, v in zip(comps, value, strict=True))  # type: ignore[return-value]
+
+    @field_validator("leg_offsets", mode="before")
+    @classmethod
+    def _check_offsets(cls, value: Any) -> tuple[float, ...]:
+        if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != 6:
+            raise ValueError(f"leg_offsets must be 6 numbers (mm, one per leg), got {plain(value)}")
+        out = []
+        for i, v in enumerate(value):
+            try:
+                x = float(v)
+            except (TypeError, ValueError):
+                x = math.nan
+            if isinstance(v, bool) or not math.isfinite(x) or abs(x) > 1_000.0:
+                raise ValueError(f"leg_offsets item {i + 1} must lie in [-1000, 1000] mm, got {plain(v)}")
+            out.append(x)
+        return tuple(out)
 
     @field_validator("loading_side", mode="before")
     @classmethod
@@ -151,6 +345,52 @@ class Rig(StrictTypes, _Frozen):
         if value not in ("outboard", "inboard"):
             raise ValueError(f"loading_side must be 'outboard' or 'inboard', got {value!r}")
         return value
+
+    @field_validator("test_force_sense", mode="before")
+    @classmethod
+    def _check_sense(cls, value: Any) -> str:
+        if value not in ("push", "pull", "both"):
+            raise ValueError(f"test_force_sense must be 'push', 'pull' or 'both', got {value!r}")
+        return value
+
+    @model_validator(mode="after")
+    def _check_nesting(self) -> Rig:
+        problem = leg_size_problem(self.barrel_diameter, self.bore_diameter, self.rod_diameter)
+        if problem:
+            raise ValueError(problem)
+        return self
+
+    # -- numeric parameters -----------------------------------------------------------------
+    def numeric_values(self) -> dict[str, float]:
+        """The numeric rig parameters by :data:`RIG_PARAMETER_NAMES` (vectors split into their
+        components; a derived default, None here, is NaN)."""
+        out: dict[str, float] = {}
+        for name in RIG_PARAMETER_NAMES:
+            for vec, comps in RIG_VECTOR_PARAMETERS.items():
+                if name in comps:
+                    out[name] = float(getattr(self, vec)[comps.index(name)])
+                    break
+            else:
+                v = getattr(self, name)
+                out[name] = math.nan if v is None else float(v)
+        return out
+
+    def with_values(self, values: Mapping[str, float], *, source: str = "rig") -> Rig:
+        """A copy with numeric parameters replaced (names of :data:`RIG_PARAMETER_NAMES`, vector
+        components included), validated as a new rig."""
+        data = {k: getattr(self, k) for k in type(self).model_fields}
+        for name, value in values.items():
+            for vec, comps in RIG_VECTOR_PARAMETERS.items():
+                if name in comps:
+                    vals = list(data[vec])
+                    vals[comps.index(name)] = value
+                    data[vec] = tuple(vals)
+                    break
+            else:
+                if name not in type(self).model_fields or name not in RIG_PARAMETER_NAMES:
+                    raise ValueError(f"{source}: unknown rig parameter {name!r}; numeric ones: {', '.join(RIG_PARAMETER_NAMES)}")
+                data[name] = value
+        return build_model(type(self), data, source)
 
     # -- TOML ---------------------------------------------------------------------------------
     @classmethod
@@ -160,14 +400,61 @@ class Rig(StrictTypes, _Frozen):
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Rig:
-        """Read the ``[rig]`` table of a TOML file (other tables are left to their readers)."""
+        """Read the ``[rig]`` table of a TOML file (other tables are left to their readers;
+        measured joints are its sub-table ``[rig.joints]``)."""
         return cls.from_mapping(read_toml_table(path, "rig", required=True), source=f"{path} [rig]")
 
     def to_toml(self) -> str:
-        """The rig as a TOML document with a single ``[rig]`` table."""
-        import tomli_w
+        """The rig as a TOML document with a single ``[rig]`` table: every parameter (a derived
+        default, which TOML cannot write as a value, as a comment)."""
+        lines = ["[rig]"]
+        for name in type(self).model_fields:
+            value = getattr(self, name)
+            if name == "joints":
+                continue
+            if value is None:
+                lines.append(f"# {name} = {_DERIVED_DEFAULTS[name]} (the default; give a number to set it)")
+            else:
+                lines.append(f"{name} = {_toml_value(value)}")
+        if self.joints is not None:
+            lines.append("")
+            lines.append("[rig.joints]  # measured joint centres, mm (SPEC §12)")
+            for part in ("base", "platform"):
+                points = getattr(self.joints, part)
+                lines.append(f"{part} = [")
+                lines += [f"    {_toml_value(p)}," for p in points]
+                lines.append("]")
+        return "\n".join(lines) + "\n"
 
-        return tomli_w.dumps({"rig": self.model_dump()})
+
+def _toml_value(value: Any) -> str:
+    """A TOML literal of a number, string or flat sequence of numbers (one line)."""
+    import tomli_w
+
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return tomli_w.dumps({"v": value}).partition("= ")[2].strip()
+
+
+def leg_sizes_nest(barrel, bore, rod) -> np.ndarray:
+    """Whether leg diameters nest, elementwise over arrays (the test of :func:`leg_size_problem`)."""
+    Db, Dp, d = (np.asarray(v, dtype=float) for v in (barrel, bore, rod))
+    bad = (Dp > 0) & ~(Dp < Db)
+    bad |= (d > 0) & (Dp > 0) & ~(d < Dp)
+    bad |= (d > 0) & (Dp == 0) & (Db > 0) & ~(d < Db)
+    return ~bad
+
+
+def leg_size_problem(barrel, bore, rod) -> str | None:
+    """Why the diameters of a leg do not nest (bore inside the barrel, rod inside the bore, or
+    inside the barrel without a bore), or None; arguments in mm (0 = not set)."""
+    if bore > 0 and not bore < barrel:
+        return f"bore_diameter must be smaller than barrel_diameter ({plain(barrel)} mm), got {plain(bore)}"
+    if rod > 0 and bore > 0 and not rod < bore:
+        return f"rod_diameter must be smaller than bore_diameter ({plain(bore)} mm), got {plain(rod)}"
+    if rod > 0 and bore == 0 and barrel > 0 and not rod < barrel:
+        return f"rod_diameter must be smaller than barrel_diameter ({plain(barrel)} mm), got {plain(rod)}"
+    return None
 
 
 def check_rig_arrays(rig_arrays: Mapping[str, Any] | None, batch_shape: tuple[int, ...]) -> dict[str, np.ndarray]:

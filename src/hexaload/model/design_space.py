@@ -129,7 +129,7 @@ class DesignSpace:
             else:
                 raise ValueError(f"{source}: {name} must be a number or a [low, high] pair of numbers, got {value!r}")
         if fixed_rig:
-            rig = Rig.from_mapping({**rig.model_dump(), **fixed_rig}, source=source)
+            rig = rig.with_values(fixed_rig, source=source)
         out = cls(tuple(free), np.array(lower, dtype=float), np.array(upper, dtype=float), fixed_genes, rig)
         out._check_corners(source)
         return out
@@ -142,7 +142,7 @@ class DesignSpace:
             try:
                 check_design_array(X)
                 for name, arr in rig_arrays.items():
-                    Rig.from_mapping({**self.rig.model_dump(), name: float(arr[0])}, source=source)
+                    self.rig.with_values({name: float(arr[0])}, source=source)
             except ValueError as exc:
                 raise ValueError(f"{source}: {exc}") from None
 
@@ -201,7 +201,7 @@ class DesignSpace:
         _, rig_arrays = self.model_inputs(x[None, :])
         if not rig_arrays:
             return self.rig
-        return Rig.from_mapping({**self.rig.model_dump(), **{k: float(v[0]) for k, v in rig_arrays.items()}})
+        return self.rig.with_values({k: float(v[0]) for k, v in rig_arrays.items()})
 
     def genes_of(self, x) -> dict[str, float]:
         """The five genes of one free-variable vector, by name."""

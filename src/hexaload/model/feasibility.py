@@ -1,10 +1,11 @@
-"""Pose feasibility (SPEC §4): each constraint reported separately, batched.
+"""Pose feasibility (SPEC §4 and §11.1): each constraint reported separately, batched.
 
 A pose is feasible when every leg lies within ``[l_min, l_max]``, every leg makes at most
 ``u_joint_max`` with the base normal ``e_z`` and at most ``s_joint_max`` with the platform
-normal ``n``, and the normalised Jacobian ``J diag(1, 1, 1, 1/r, 1/r, 1/r)`` has
-``sigma_min / sigma_max >= min_inverse_condition``. A comparison with NaN (no home pose, for
-instance) counts as a violation.
+normal ``n``, no two bodies come closer than ``leg_clearance`` (only when a diameter of the
+legs or the loading rod is set: SPEC §11.1), and the normalised Jacobian
+``J diag(1, 1, 1, 1/r, 1/r, 1/r)`` has ``sigma_min / sigma_max >= min_inverse_condition``. A
+comparison with NaN (no home pose, for instance) counts as a violation.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hexaload.model.bodies import clearances
 from hexaload.model.geometry import Mechanism
 from hexaload.model.kinematics import _pose_ndim, expand, jacobian, leg_vectors
 
@@ -26,7 +28,7 @@ __all__ = [
 ]
 
 #: Names of the constraints, in the order used for codes (0 = the first), plus "none".
-CONSTRAINTS: tuple[str, ...] = ("leg_too_short", "leg_too_long", "u_joint", "s_joint", "singular")
+CONSTRAINTS: tuple[str, ...] = ("leg_too_short", "leg_too_long", "u_joint", "s_joint", "leg_interference", "singular")
 
 #: Relative tolerance on the leg-length limits, so that a leg exactly at a limit (home pose with
 #: ``home_fraction`` 0 or 1) is not rejected by rounding.
@@ -36,25 +38,29 @@ LENGTH_RTOL = 1e-12
 class Feasibility(NamedTuple):
     """Per-constraint violations of poses of shape ``(...)``.
 
-    Per-leg fields have shape ``(..., 6)``; ``singular`` and ``inverse_condition`` ``(...)``.
+    Per-leg fields have shape ``(..., 6)``, per-pair fields ``(..., 72)`` (the pairs of
+    :data:`hexaload.model.bodies.PAIRS`); ``singular`` and ``inverse_condition`` ``(...)``.
     """
 
     leg_too_short: np.ndarray
     leg_too_long: np.ndarray
     u_joint: np.ndarray
     s_joint: np.ndarray
+    leg_interference: np.ndarray
     singular: np.ndarray
     inverse_condition: np.ndarray
+    clearance: np.ndarray
 
     @property
     def violations(self) -> np.ndarray:
-        """Boolean array ``(..., 5)``: pose violates constraint ``CONSTRAINTS[j]``."""
+        """Boolean array ``(..., 6)``: pose violates constraint ``CONSTRAINTS[j]``."""
         return np.stack(
             [
                 self.leg_too_short.any(axis=-1),
                 self.leg_too_long.any(axis=-1),
                 self.u_joint.any(axis=-1),
                 self.s_joint.any(axis=-1),
+                self.leg_interference.any(axis=-1),
                 self.singular,
             ],
             axis=-1,
@@ -96,6 +102,8 @@ def check_poses(mech: Mechanism, p, R) -> Feasibility:
     Returns
     -------
     Feasibility
+        ``clearance`` holds the 72 pair clearances (mm); ``leg_interference`` marks those below
+        ``leg_clearance`` where the mechanism has a body (all False otherwise).
     """
     p = np.asarray(p, dtype=float)
     R = np.asarray(R, dtype=float)
@@ -114,13 +122,17 @@ def check_poses(mech: Mechanism, p, R) -> Feasibility:
     Jn = normalised_jacobian(mech, jacobian(mech, p, R), pd)
     ratio = inverse_condition(Jn)
     singular = ~(ratio >= expand(mech.min_inverse_condition, mech, pd))
-    return Feasibility(too_short, too_long, u_bad, s_bad, singular, ratio)
+    clear = clearances(mech, p, R)
+    body = expand(np.asarray(mech.has_body), mech, pd)[..., None]
+    with np.errstate(invalid="ignore"):
+        touching = body & ~(clear >= expand(mech.leg_clearance, mech, pd)[..., None])
+    return Feasibility(too_short, too_long, u_bad, s_bad, touching, singular, ratio, clear)
 
 
 def first_violation(violations) -> np.ndarray:
     """Index into :data:`CONSTRAINTS` of the first violated constraint, -1 when none.
 
-    ``violations`` is a boolean array ``(..., 5)`` such as :attr:`Feasibility.violations`.
+    ``violations`` is a boolean array ``(..., 6)`` such as :attr:`Feasibility.violations`.
     """
     v = np.asarray(violations, dtype=bool)
     return np.where(v.any(axis=-1), np.argmax(v, axis=-1), -1)

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexaload.model.design import Design, Rig, check_design_array, check_rig_arrays
-from hexaload.model.vocabulary import RIG_PARAMETER_NAMES
+from hexaload.model.design import Design, Rig, check_design_array, check_rig_arrays, leg_sizes_nest
+from hexaload.model.vocabulary import RIG_PARAMETER_NAMES, RIG_VECTOR_PARAMETERS
 
 __all__ = [
     "Mechanism",
@@ -79,9 +79,36 @@ class Mechanism:
         Cosines of the joint limits of each design.
     leg_rigidity, test_force, min_inverse_condition, psi_search_max : ndarray, shape (...)
         Each design's rig values (``psi_search_max`` in rad; the others in SPEC units).
-    rig_values : ndarray, shape (..., 9)
-        Each design's numeric rig parameters in SPEC units (mm, deg, N), columns in the order
-        of :data:`~hexaload.model.vocabulary.RIG_PARAMETER_NAMES`; see :meth:`rig_value`.
+    rig_values : ndarray, shape (..., 26)
+        Each design's numeric rig parameters in SPEC units (mm, deg, N, kg, m/s²), columns in
+        the order of :data:`~hexaload.model.vocabulary.RIG_PARAMETER_NAMES` (a derived default
+        is NaN here and resolved in the fields below); see :meth:`rig_value`.
+    barrel_length : ndarray, shape (...)
+        Barrel length c, mm (SPEC §11; the default 0.9 l_min resolved).
+    barrel_radius, rod_radius, loading_rod_radius : ndarray, shape (...)
+        Capsule radii of barrels, rods and the loading rod, mm (0: a line).
+    leg_clearance : ndarray, shape (...)
+        Smallest feasible clearance between two bodies, mm (a condition only when
+        :attr:`has_body`).
+    has_body : ndarray of bool, shape (...)
+        Any diameter of barrel, rod or loading rod is set: interference is a feasibility
+        condition (SPEC §11.1).
+    fits : ndarray of bool, shape (...)
+        The leg bodies fit the design: ``barrel_length < l_min`` and the diameters nest
+        (:func:`~hexaload.model.design.leg_size_problem`). A design that does not fit has no
+        feasible pose.
+    gravity : ndarray, shape (..., 3)
+        Gravity in the base frame, m/s².
+    moving_mass : ndarray, shape (...)
+        kg.
+    moving_com : ndarray, shape (..., 3)
+        Centre of mass of the moving mass in the platform frame from P, mm.
+    barrel_mass, rod_mass : ndarray, shape (...)
+        kg, per leg.
+    barrel_com, rod_com : ndarray, shape (...)
+        mm from B_i along the leg / from A_i back along the leg (defaults resolved).
+    force_sense : str
+        ``test_force_sense`` of the rig (``"push"``, ``"pull"`` or ``"both"``), one for the batch.
     designs : ndarray, shape (..., 5)
         The design vectors (SPEC units).
     rig : Rig
@@ -89,8 +116,9 @@ class Mechanism:
         and its numeric values to every design whose value was not given per design.
     symmetric : bool
         The joints have the SPEC's threefold and mirror symmetry (True when built by
-        :func:`mechanism`); set False for perturbed joints (e.g. a tolerance study) so that
-        index searches cover the full circle.
+        :func:`mechanism` from the layout, False from measured joints); set False for perturbed
+        joints (e.g. a tolerance study) so that index searches cover the full circle. Loads can
+        break the symmetry too: :meth:`symmetric_designs`.
     """
 
     base_joints: np.ndarray
@@ -112,12 +140,41 @@ class Mechanism:
     rig_values: np.ndarray
     designs: np.ndarray
     rig: Rig
+    barrel_length: np.ndarray
+    barrel_radius: np.ndarray
+    rod_radius: np.ndarray
+    loading_rod_radius: np.ndarray
+    leg_clearance: np.ndarray
+    has_body: np.ndarray
+    fits: np.ndarray
+    gravity: np.ndarray
+    moving_mass: np.ndarray
+    moving_com: np.ndarray
+    barrel_mass: np.ndarray
+    barrel_com: np.ndarray
+    rod_mass: np.ndarray
+    rod_com: np.ndarray
+    force_sense: str = "push"
     symmetric: bool = True
 
     @property
     def batch_shape(self) -> tuple[int, ...]:
         """Leading shape of the design batch (``()`` for a single design)."""
         return self.platform_radius.shape
+
+    def symmetric_designs(self) -> np.ndarray:
+        """Which designs have the threefold and mirror symmetry of SPEC §1 in their joints and
+        their loads (boolean, shape (...)): :attr:`symmetric` joints, and no mass or a gravity
+        along e_z with the moving mass's centre on the platform axis."""
+        g, c = self.gravity, self.moving_com
+        vertical = (g[..., 0] == 0) & (g[..., 1] == 0)
+        on_axis = (self.moving_mass == 0) | ((c[..., 0] == 0) & (c[..., 1] == 0))
+        return np.asarray(self.symmetric & (~self.has_mass | (vertical & on_axis)))
+
+    @property
+    def has_mass(self) -> np.ndarray:
+        """Any mass is set (boolean, shape (...)): gravity enters the statics (SPEC §11.2)."""
+        return (self.moving_mass > 0) | (self.barrel_mass > 0) | (self.rod_mass > 0)
 
     @property
     def has_home(self) -> np.ndarray:
@@ -190,7 +247,8 @@ def mechanism(designs, rig: Rig | None = None, *, rig_arrays=None) -> Mechanism:
     x = check_design_array(designs)
     shape = x.shape[:-1]
     per_design = check_rig_arrays(rig_arrays, shape)
-    values = {k: per_design[k] if k in per_design else np.full(shape, getattr(rig, k)) for k in RIG_PARAMETER_NAMES}
+    defaults = rig.numeric_values()
+    values = {k: per_design[k] if k in per_design else np.full(shape, defaults[k]) for k in RIG_PARAMETER_NAMES}
     rod, th1, th2, ratio, stroke = (x[..., j] for j in range(5))
     R = values["base_radius"]
     r = ratio * R
@@ -199,12 +257,26 @@ def mechanism(designs, rig: Rig | None = None, *, rig_arrays=None) -> Mechanism:
     l_min = stroke + values["dead_length"]
     l_max = l_min + stroke
     l_home = l_min + values["home_fraction"] * stroke
+    # the home height and Q of the nominal layout (SPEC §1), also for measured joints (§12)
     d2 = np.sum((a[..., 0, :2] - b[..., 0, :2]) ** 2, axis=-1)
     with np.errstate(invalid="ignore"):
         h = np.where(l_home**2 >= d2, np.sqrt(np.maximum(l_home**2 - d2, 0.0)), np.nan)
     sign = 1.0 if rig.loading_side == "outboard" else -1.0
     zeros = np.zeros_like(h)
     q = np.stack([zeros, zeros, h + sign * rod], axis=-1)
+    symmetric = True
+    if rig.joints is not None:
+        bj, aj = rig.joints.arrays()
+        b = np.array(np.broadcast_to(bj, shape + (6, 3)))
+        a = np.array(np.broadcast_to(aj, shape + (6, 3)))
+        symmetric = False
+    # the physical rig (SPEC §11): derived defaults, and whether the bodies fit the design
+    barrel = np.where(np.isnan(values["barrel_length"]), 0.9 * l_min, values["barrel_length"])
+    barrel_com = np.where(np.isnan(values["barrel_com"]), 0.5 * barrel, values["barrel_com"])
+    rod_com = np.where(np.isnan(values["rod_com"]), 0.5 * stroke, values["rod_com"])
+    Db, Dp, dr = values["barrel_diameter"], values["bore_diameter"], values["rod_diameter"]
+    nested = leg_sizes_nest(Db, Dp, dr)
+    vector = {v: np.stack([values[c] for c in comps], axis=-1) for v, comps in RIG_VECTOR_PARAMETERS.items()}
     arr = np.asarray
     return Mechanism(
         base_joints=b,
@@ -226,4 +298,20 @@ def mechanism(designs, rig: Rig | None = None, *, rig_arrays=None) -> Mechanism:
         rig_values=np.stack([values[k] for k in RIG_PARAMETER_NAMES], axis=-1),
         designs=x,
         rig=rig,
+        barrel_length=arr(barrel),
+        barrel_radius=arr(0.5 * Db),
+        rod_radius=arr(0.5 * dr),
+        loading_rod_radius=arr(0.5 * values["loading_rod_diameter"]),
+        leg_clearance=values["leg_clearance"],
+        has_body=arr((Db > 0) | (dr > 0) | (values["loading_rod_diameter"] > 0)),
+        fits=arr((barrel < l_min) & nested),
+        gravity=vector["gravity"],
+        moving_mass=values["moving_mass"],
+        moving_com=vector["moving_com"],
+        barrel_mass=values["barrel_mass"],
+        barrel_com=arr(barrel_com),
+        rod_mass=values["rod_mass"],
+        rod_com=arr(rod_com),
+        force_sense=rig.test_force_sense,
+        symmetric=symmetric,
     )

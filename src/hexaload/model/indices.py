@@ -22,7 +22,12 @@ the compiled per-pose kernel :mod:`hexaload.model._kernel`, one design at a time
   exact weights of the mirrored sector).
 * **GLI** is the minimum of LLI over the pose set of the scan rings inside the cap (the pole
   included) and the boundary ring ``psi = WSI`` at every grid azimuth; the indices of SPEC §5a
-  (peak leg force, min LSI, min inverse condition) are taken over the same set.
+  (peak leg force, min LSI, min inverse condition) and §11 (min leg clearance, peak push and
+  pull force, with gravity) are taken over the same set.
+* **Legs with a body** (SPEC §11.1): when a diameter is set, a pose whose smallest body-pair
+  clearance is below ``leg_clearance`` is infeasible (limit ``leg_interference``, its pair in
+  ``limit_pair``); a design whose bodies do not fit has WSI 0 (limits ``barrel_too_long``,
+  ``diameters_not_nested``).
 """
 
 from __future__ import annotations
@@ -46,11 +51,13 @@ __all__ = [
     "workspace_boundary",
 ]
 
-#: Names of the WSI limits: the constraints of :data:`CONSTRAINTS`, then the search cap and
-#: the absence of a home pose.
-LIMIT_NAMES: tuple[str, ...] = CONSTRAINTS + ("psi_search_max", "no_home_pose")
+#: Names of the WSI limits: the constraints of :data:`CONSTRAINTS`, then the search cap, the
+#: absence of a home pose, and two reasons why the leg bodies of SPEC §11 do not fit a design
+#: (``barrel_length >= l_min``; diameters that do not nest, e.g. a rod wider than the bore).
+LIMIT_NAMES: tuple[str, ...] = CONSTRAINTS + ("psi_search_max", "no_home_pose", "barrel_too_long", "diameters_not_nested")
 _CAP = len(CONSTRAINTS)
 _NOHOME = _CAP + 1
+_INTERFERENCE = CONSTRAINTS.index("leg_interference")
 #: Interior sample points per refinement pass of the boundary bracket.
 _SECTIONS = 7
 
@@ -145,6 +152,16 @@ class Indices:
     home_height_mm : ndarray
         Height H of the platform centre above the base at home, mm; NaN without a home pose
         (defined whatever the WSI).
+    min_leg_clearance_mm : ndarray
+        Smallest clearance of the 72 body pairs over the GLI pose set, mm (SPEC §11.1; with
+        every diameter 0 the smallest distance of two axes); NaN where WSI = 0.
+    peak_push_force_n, peak_pull_force_n : ndarray
+        Largest push ``max(0, max_i F_i)`` and pull ``max(0, max_i -F_i)`` over the GLI pose set at
+        the rig's test force and ``test_force_sense``, with gravity, N (SPEC §11.2); NaN where
+        WSI = 0.
+    limit_pair : ndarray of int
+        Body pair (index into :data:`hexaload.model.bodies.PAIRS`) at a ``leg_interference``
+        limit, -1 otherwise.
     """
 
     wsi_deg: np.ndarray
@@ -157,10 +174,32 @@ class Indices:
     min_lsi_kn_per_um: np.ndarray
     min_inverse_condition: np.ndarray
     home_height_mm: np.ndarray
+    min_leg_clearance_mm: np.ndarray
+    peak_push_force_n: np.ndarray
+    peak_pull_force_n: np.ndarray
+    limit_pair: np.ndarray
 
     def limit_names(self) -> np.ndarray:
         """The limits as strings."""
         return np.asarray(LIMIT_NAMES, dtype=object)[self.limit]
+
+    def limit_descriptions(self) -> np.ndarray:
+        """The limits as text naming the leg or the two bodies, e.g. ``"u_joint (leg 3)"`` or
+        ``"leg_interference (leg1/rod - leg2/barrel)"``."""
+        from hexaload.model.bodies import pair_name
+
+        shape = np.shape(self.limit)
+        names = np.asarray(LIMIT_NAMES, dtype=object)[np.ravel(self.limit)].reshape(shape)
+        out = np.empty(shape, dtype=object)
+        for idx in np.ndindex(names.shape):
+            name = names[idx]
+            if self.limit[idx] == _INTERFERENCE and self.limit_pair[idx] >= 0:
+                out[idx] = f"{name} ({pair_name(int(self.limit_pair[idx]))})"
+            elif self.limit_leg[idx] > 0:
+                out[idx] = f"{name} (leg {int(self.limit_leg[idx])})"
+            else:
+                out[idx] = name
+        return out
 
 
 _DEFAULT_SETTINGS = IndexSettings()
@@ -193,8 +232,9 @@ def compute_indices(
     ----------
     designs : Design, array_like (..., 5) or Mechanism
         Genes in SPEC units, or a prepared mechanism (then ``rig`` and ``rig_arrays`` are
-        ignored; its joints are used as they are, and a mechanism marked ``symmetric=False``
-        is searched over the full circle).
+        ignored; its joints are used as they are). A design without the layout's symmetry
+        (:meth:`Mechanism.symmetric_designs`: a mechanism marked ``symmetric=False``, an
+        off-axis centre of mass or a tilted gravity) is searched over the full circle.
     rig : Rig, optional
     settings : IndexSettings, optional
     rig_arrays : mapping of str to array_like, optional
@@ -209,21 +249,37 @@ def compute_indices(
     """
     st = _DEFAULT_SETTINGS if settings is None else settings
     mech = designs if isinstance(designs, Mechanism) else mechanism(designs, rig, rig_arrays=rig_arrays)
-    if st.use_symmetry and not mech.symmetric:
-        st = st.model_copy(update={"use_symmetry": False})
     shape = mech.batch_shape
     n = int(np.prod(shape, dtype=int))
-    phi, wphi, gx, gw, step, n_iter, frac = _search_arrays(st)
     _kernel = _compiled()
     outf = np.empty((n, _kernel.N_FLOAT_OUT))
     outi = np.empty((n, _kernel.N_INT_OUT), dtype=np.int64)
+    limit_phi = np.empty(n)
     A, B, P = _kernel.pack_mechanism(mech)
-    for start in range(0, n, st.chunk_size):
-        stop = min(start + st.chunk_size, n)
-        _kernel.indices_batch(
-            A[start:stop], B[start:stop], P[start:stop], phi, wphi, gx, gw, frac, step, n_iter,
-            outf[start:stop], outi[start:stop],
-        )
+    # The fundamental sector serves a design whose joints and loads have the layout's symmetry;
+    # the others (measured joints, an off-axis centre of mass, a tilted gravity) take the full
+    # circle. The choice is per design, so a design's values do not depend on its batch.
+    sector = np.reshape(mech.symmetric_designs(), -1) if st.use_symmetry else np.zeros(n, dtype=bool)
+    for use_sector in (True, False):
+        rows = np.flatnonzero(sector == use_sector)
+        if rows.size == 0:
+            continue
+        grid = st if use_sector == st.use_symmetry else st.model_copy(update={"use_symmetry": use_sector})
+        phi, wphi, gx, gw, step, n_iter, frac = _search_arrays(grid)
+        contiguous = rows.size == n
+        a_, b_, p_ = (A, B, P) if contiguous else (A[rows], B[rows], P[rows])
+        of = outf if contiguous else np.empty((rows.size, _kernel.N_FLOAT_OUT))
+        oi = outi if contiguous else np.empty((rows.size, _kernel.N_INT_OUT), dtype=np.int64)
+        for start in range(0, rows.size, st.chunk_size):
+            stop = min(start + st.chunk_size, rows.size)
+            _kernel.indices_batch(
+                a_[start:stop], b_[start:stop], p_[start:stop], phi, wphi, gx, gw, frac, step, n_iter,
+                of[start:stop], oi[start:stop],
+            )
+        if not contiguous:
+            outf[rows] = of
+            outi[rows] = oi
+        limit_phi[rows] = phi[oi[:, 1]]
     f = outf.reshape(shape + (_kernel.N_FLOAT_OUT,))
     i = outi.reshape(shape + (_kernel.N_INT_OUT,))
     arr = np.asarray  # 0-d arrays (not numpy scalars) for a single design, as every field
@@ -232,12 +288,16 @@ def compute_indices(
         gsi_kn_per_um=arr(f[..., 1].copy()),
         gli=arr(f[..., 2].copy()),
         limit=arr(i[..., 0].astype(int)),
-        limit_azimuth_deg=arr(np.rad2deg(phi[i[..., 1]])),
+        limit_azimuth_deg=arr(np.rad2deg(limit_phi.reshape(shape))),
         limit_leg=arr(i[..., 2].astype(int)),
         peak_leg_force_n=arr(f[..., 3].copy()),
         min_lsi_kn_per_um=arr(f[..., 4].copy()),
         min_inverse_condition=arr(f[..., 5].copy()),
         home_height_mm=np.array(mech.home_height, dtype=float),
+        min_leg_clearance_mm=arr(f[..., 6].copy()),
+        peak_push_force_n=arr(f[..., 7].copy()),
+        peak_pull_force_n=arr(f[..., 8].copy()),
+        limit_pair=arr(i[..., 3].astype(int)),
     )
 
 
@@ -298,7 +358,8 @@ def evaluate_loading_poses(mech: Mechanism, psi, phi) -> tuple[np.ndarray, np.nd
     code : ndarray of int, shape (d, m)
         Index into :data:`CONSTRAINTS` of the first violated constraint, -1 when feasible.
     leg : ndarray of int, shape (d, m)
-        Leg (1..6) violating that constraint, 0 for none or the singularity.
+        Leg (1..6) violating that constraint, 0 for none or the singularity; for
+        ``leg_interference`` the body pair plus one (1..72).
     lli : ndarray, shape (d, m)
         LLI where the cheap (non-singularity) tests pass, NaN elsewhere.
     """

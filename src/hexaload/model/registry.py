@@ -138,8 +138,9 @@ INDICES: dict[str, IndexSpec] = {
             short_label="peak |F|",
             sense="min",
             description=(
-                f"Largest max_i |F_i| {_GLI_SET}, at the rig's test force along n: the actuator rating "
-                "the regular workspace needs; equals test_force / GLI (SPEC §5a). NaN where WSI = 0."
+                f"Largest max_i |F_i| {_GLI_SET}, at the rig's test force along n, with gravity when masses are "
+                "set (SPEC §5a, §11.2): the actuator rating the regular workspace needs; without masses (and for "
+                "either sense) it equals test_force / GLI. NaN where WSI = 0."
             ),
             accuracy=(
                 "relative error < 1e-3 against the maximum over a 101 x 721 polar grid of the cap (as GLI; "
@@ -193,6 +194,55 @@ INDICES: dict[str, IndexSpec] = {
             abs_accuracy=None,
             rel_accuracy=1e-12,
             read=_field("home_height_mm"),
+        ),
+        IndexSpec(
+            name="min_leg_clearance_mm",
+            unit="mm",
+            label="min leg clearance (mm)",
+            short_label="min clearance",
+            sense="max",
+            description=(
+                f"Smallest clearance of the 72 body pairs (barrels, rods, loading rod as capsules) {_GLI_SET} "
+                "(SPEC §11.1); with every diameter 0 the smallest distance of two axes. NaN where WSI = 0."
+            ),
+            accuracy=(
+                "within 0.01 mm of the minimum over a 61 x 361 polar grid of the cap (measured <= 1e-3); each "
+                "pose's capsule distances within 1e-6 mm of coal's and of an exact rational referee"
+            ),
+            abs_accuracy=0.01,
+            rel_accuracy=None,
+            read=_field("min_leg_clearance_mm"),
+        ),
+        IndexSpec(
+            name="peak_push_force_n",
+            unit="N",
+            label="peak push force (N)",
+            short_label="peak push",
+            sense="min",
+            description=(
+                f"Largest max(0, max_i F_i) {_GLI_SET} at the rig's test force and test_force_sense, with gravity "
+                "(SPEC §11.2): the rating an actuator needs in compression. NaN where WSI = 0."
+            ),
+            accuracy="relative error < 1e-3 against the maximum over a 101 x 721 polar grid of the cap (as GLI)",
+            abs_accuracy=None,
+            rel_accuracy=1e-3,
+            read=_field("peak_push_force_n"),
+        ),
+        IndexSpec(
+            name="peak_pull_force_n",
+            unit="N",
+            label="peak pull force (N)",
+            short_label="peak pull",
+            sense="min",
+            description=(
+                f"Largest max(0, max_i -F_i) {_GLI_SET} at the rig's test force and test_force_sense, with gravity "
+                "(SPEC §11.2): the rating an actuator needs in tension (a hydraulic actuator pulls with its annulus "
+                "only). 0 when no leg pulls; NaN where WSI = 0."
+            ),
+            accuracy="relative error < 1e-3 against the maximum over a 101 x 721 polar grid of the cap (as GLI)",
+            abs_accuracy=None,
+            rel_accuracy=1e-3,
+            read=_field("peak_pull_force_n"),
         ),
     )
 }

@@ -1,7 +1,10 @@
-"""Statics and stiffness (SPEC §3 and §5), batched.
+"""Statics and stiffness (SPEC §3, §5 and §11.2), batched.
 
-Wrenches are ``W = (force, moment about P)`` in world axes, shape ``(..., 6)``; leg forces
-``F`` (tension positive) satisfy ``W = J^T F``.
+Wrenches are ``W = (force, moment about P)`` in world axes, shape ``(..., 6)``, forces in N and
+moments in N mm. Leg forces ``F`` satisfy ``W = J^T F``, where ``W`` is the wrench the legs
+apply to the platform; ``F_i > 0`` pushes the platform away from the base along ``s_i`` (the
+actuator in compression). The rod pushing the specimen with ``f n`` needs ``W = f (n, 0)``
+(SPEC §3); with masses, ``J^T F = f (n, 0) - W_g`` (SPEC §11.2, :func:`gravity_wrench`).
 """
 
 from __future__ import annotations
@@ -9,15 +12,18 @@ from __future__ import annotations
 import numpy as np
 
 from hexaload.model.geometry import Mechanism
-from hexaload.model.kinematics import _pose_ndim, expand, jacobian, leg_vectors
+from hexaload.model.kinematics import _pose_ndim, expand, jacobian, leg_vectors, world_platform_joints
 
 __all__ = [
+    "gravity_wrench",
     "leg_forces",
+    "leg_weights",
     "leg_stiffnesses",
     "load_index",
     "local_stiffness_matrix",
     "rod_wrench",
     "stiffness_index",
+    "static_leg_forces",
     "stiffness_matrix",
     "wrench_from_leg_forces",
 ]
@@ -115,3 +121,68 @@ def load_index(mech: Mechanism, p, R) -> np.ndarray:
     f = expand(np.asarray(mech.test_force), mech, pd)
     F = leg_forces(J, rod_wrench(R[..., :, 2], f))
     return f / np.max(np.abs(F), axis=-1)
+
+
+def leg_weights(mech: Mechanism, p, R) -> np.ndarray:
+    """Each leg's weight as the force it applies to the platform at ``A_i`` (SPEC §11.2), N.
+
+    By virtual work on a leg of barrel (mass ``m_b``, centre ``barrel_com`` from ``B_i``) and
+    rod (``m_r``, ``rod_com`` back from ``A_i``) on frictionless joints:
+    ``G_i = m_r g + ((m_b barrel_com - m_r rod_com) / l_i) (g - (g . s_i) s_i)``
+    (g in m/s², masses in kg). Shape ``(..., 6, 3)``.
+    """
+    p = np.asarray(p, dtype=float)
+    pd = _pose_ndim(mech, p)
+    v = leg_vectors(mech, p, R)
+    length = np.linalg.norm(v, axis=-1)
+    s = v / length[..., None]
+    g = expand(mech.gravity, mech, pd)[..., None, :]
+    per_leg = lambda a: expand(np.asarray(a), mech, pd)[..., None]  # noqa: E731
+    mb, cb, mr, cr = (per_leg(a) for a in (mech.barrel_mass, mech.barrel_com, mech.rod_mass, mech.rod_com))
+    coef = (mb * cb - mr * cr) / length
+    gs = np.sum(g * s, axis=-1)
+    return mr[..., None] * g + coef[..., None] * (g - gs[..., None] * s)
+
+
+def gravity_wrench(mech: Mechanism, p, R) -> np.ndarray:
+    """The weight of the moving mass and of the legs on the platform, about P (SPEC §11.2).
+
+    ``W_g = (m g + sum_i G_i, (R c_m) x m g + sum_i (R a_i) x G_i)`` with the leg weights
+    ``G_i`` of :func:`leg_weights`; forces in N, moments in N mm. Shape ``(..., 6)``; zero when
+    every mass is 0.
+    """
+    p = np.asarray(p, dtype=float)
+    R = np.asarray(R, dtype=float)
+    pd = _pose_ndim(mech, p)
+    G = leg_weights(mech, p, R)
+    g = expand(mech.gravity, mech, pd)
+    m = expand(np.asarray(mech.moving_mass), mech, pd)[..., None]
+    rc = np.einsum("...ij,...j->...i", R, expand(mech.moving_com, mech, pd))
+    ra = world_platform_joints(mech, p, R)
+    force = m * g + np.sum(G, axis=-2)
+    moment = np.cross(rc, m * g) + np.sum(np.cross(ra, G), axis=-2)
+    return np.concatenate([force, moment], axis=-1)
+
+
+def static_leg_forces(mech: Mechanism, p, R, force) -> np.ndarray:
+    """Leg forces holding the platform at ``(p, R)`` against a test force and gravity (SPEC §11.2).
+
+    Solves ``J^T F = force (n, 0) - W_g``: ``force > 0`` pushes the specimen along the platform
+    axis ``n`` (``test_force_sense = "push"``), ``force < 0`` pulls it. ``F_i > 0`` pushes the
+    platform (the actuator in compression).
+
+    Parameters
+    ----------
+    mech : Mechanism
+    p, R : array_like, shapes (D + P + (3,)), (D + P + (3, 3))
+    force : array_like
+        Signed test force along n, N, broadcastable to ``D + P``.
+
+    Returns
+    -------
+    ndarray, shape (D + P + (6,))
+        N.
+    """
+    R = np.asarray(R, dtype=float)
+    W = rod_wrench(R[..., :, 2], force) - gravity_wrench(mech, p, R)
+    return leg_forces(jacobian(mech, p, R), W)

@@ -22,6 +22,7 @@ __all__ = [
     "OBJECTIVE_LABELS",
     "RIG_PARAMETER_NAMES",
     "RIG_PARAMETER_UNITS",
+    "RIG_VECTOR_PARAMETERS",
     "STUDY_INDEX_NAMES",
 ]
 
@@ -74,7 +75,31 @@ RIG_PARAMETER_NAMES: tuple[str, ...] = (
     "test_force",
     "min_inverse_condition",
     "psi_search_max",
+    # the physical rig (SPEC §11): legs with a body, masses and gravity; a 3-vector parameter
+    # (``gravity``, ``moving_com``) is three numeric parameters, one per component
+    "barrel_length",
+    "barrel_diameter",
+    "bore_diameter",
+    "rod_diameter",
+    "loading_rod_diameter",
+    "leg_clearance",
+    "gravity_x",
+    "gravity_y",
+    "gravity_z",
+    "moving_mass",
+    "moving_com_x",
+    "moving_com_y",
+    "moving_com_z",
+    "barrel_mass",
+    "barrel_com",
+    "rod_mass",
+    "rod_com",
 )
+#: The 3-vector rig parameters and their numeric components in :data:`RIG_PARAMETER_NAMES`.
+RIG_VECTOR_PARAMETERS: dict[str, tuple[str, str, str]] = {
+    "gravity": ("gravity_x", "gravity_y", "gravity_z"),
+    "moving_com": ("moving_com_x", "moving_com_y", "moving_com_z"),
+}
 #: Units of the numeric rig parameters (``""``: dimensionless).
 RIG_PARAMETER_UNITS: dict[str, str] = {
     "base_radius": "mm",
@@ -86,7 +111,25 @@ RIG_PARAMETER_UNITS: dict[str, str] = {
     "test_force": "N",
     "min_inverse_condition": "",
     "psi_search_max": "deg",
+    "barrel_length": "mm",
+    "barrel_diameter": "mm",
+    "bore_diameter": "mm",
+    "rod_diameter": "mm",
+    "loading_rod_diameter": "mm",
+    "leg_clearance": "mm",
+    "gravity_x": "m/s²",
+    "gravity_y": "m/s²",
+    "gravity_z": "m/s²",
+    "moving_mass": "kg",
+    "moving_com_x": "mm",
+    "moving_com_y": "mm",
+    "moving_com_z": "mm",
+    "barrel_mass": "kg",
+    "barrel_com": "mm",
+    "rod_mass": "kg",
+    "rod_com": "mm",
 }
+assert tuple(RIG_PARAMETER_UNITS) == RIG_PARAMETER_NAMES
 
 #: The further full-model indices for design studies (SPEC §5a), after :data:`INDEX_NAMES`;
 #: their units, labels, senses and accuracy are declared in :mod:`hexaload.model.registry`.
@@ -95,4 +138,7 @@ STUDY_INDEX_NAMES: tuple[str, ...] = (
     "min_lsi_kn_per_um",
     "min_inverse_condition",
     "home_height_mm",
+    "min_leg_clearance_mm",
+    "peak_push_force_n",
+    "peak_pull_force_n",
 )

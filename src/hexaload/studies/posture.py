@@ -175,8 +175,8 @@ class PostureComparison:
             if not np.isfinite(red).any():
                 out[label] = None
                 continue
-            imax = np.unravel_index(np.nanargmax(red), red.shape)
-            imin = np.unravel_index(np.nanargmin(red), red.shape)
+            imax = _near_extreme(red)
+            imin = _near_extreme(-red)
             out[label] = {
                 "largest_reduction_N": float(red[imax]),
                 "largest_reduction_at": self._where(imax),
@@ -370,3 +370,16 @@ def run_compare_posture(
         atomic_write_text(tmp / "summary.md", _summary_markdown(comp, name))
         write_run_info(tmp, command=command, config=config, seed=None)
     return [out_dir / n for n in names]
+
+
+def _near_extreme(values: np.ndarray) -> tuple[int, ...]:
+    """Index of the first cell (C order) within ``1e-9`` relative of the largest value (NaN
+    cells ignored). The mechanism's 120-degree symmetry makes several cells equal up to
+    rounding; taking the first of the near-equal ones reports the same cell on every platform,
+    where ``argmax`` would follow the last bits of the platform's arithmetic."""
+    top = np.nanmax(values)
+    tol = 1e-9 * np.nanmax(np.abs(values))
+    with np.errstate(invalid="ignore"):
+        first = int(np.flatnonzero((values >= top - tol).ravel())[0])
+    return tuple(int(i) for i in np.unravel_index(first, values.shape))
+

@@ -193,7 +193,7 @@ class Study:
             elif isinstance(ref, dict) and name in ref:
                 values.append(float(ref[name]))
             else:
-                values.append(float(getattr(self.rig, name)))
+                values.append(self.rig.numeric_values()[name])
         return label, np.array(values, dtype=float)
 
     def settings_record(self) -> dict[str, Any]:
