@@ -62,7 +62,24 @@ def register(app: typer.Typer) -> None:
             raise ValueError("--out is only used with --designs")
         labels = list(design) if design else list(BUILTIN_DESIGNS)
         parsed = [parse_design(t) for t in labels]
+        for label, d in zip(labels, parsed, strict=True):
+            _check_bodies_fit(label, d, the_rig)
         _evaluate_few(labels, parsed, the_rig, as_json)
+
+
+def _check_bodies_fit(label, design, rig) -> None:
+    """A design given by hand whose leg bodies do not fit is refused with the reason (SPEC §11);
+    in a CSV of many designs it is a row with WSI 0 and the limit ``barrel_too_long``."""
+    from hexaload.model.geometry import mechanism
+
+    mech = mechanism(design, rig)
+    if not mech.fits:
+        from hexaload.validation import plain
+
+        raise ValueError(
+            f"design {label}: barrel_length must be shorter than the shortest leg l_min = {plain(float(mech.l_min))} mm "
+            f"(stroke + dead_length), got {plain(float(mech.barrel_length))}: no room for the rod"
+        )
 
 
 def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
@@ -82,13 +99,15 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
     from rich.table import Table
 
     table = Table(title="hexaload indices (SPEC §5, §5a)")
-    for col in ("design", "WSI (deg)", "GSI (kN/um)", "GLI", "peak |F| (N)", "min LSI", "min σ ratio", "home H (mm)",
-                "WSI limit", "paper WSI/GSI/GLI"):
+    for col in ("design", "WSI (deg)", "GSI (kN/um)", "GLI", "peak |F| (N)", "push / pull (N)", "min LSI",
+                "min σ ratio", "min clearance (mm)", "home H (mm)", "WSI limit", "paper WSI/GSI/GLI"):
         table.add_column(col)
     for rec in records:
         lim = rec["wsi_limit"]
-        where = f" @ phi={lim['azimuth_deg']:g} deg" if lim["constraint"] not in ("psi_search_max", "no_home_pose") else ""
+        design_level = ("psi_search_max", "no_home_pose", "barrel_too_long", "diameters_not_nested")
+        where = f" @ phi={lim['azimuth_deg']:g} deg" if lim["constraint"] not in design_level else ""
         leg = f", leg {lim['leg']}" if lim["leg"] else ""
+        leg += f", {lim['pair']}" if lim.get("pair") else ""
         paper = rec.get("paper_table4")
         table.add_row(
             rec["label"],
@@ -96,13 +115,15 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
             f"{rec['gsi_kn_per_um']:.4f}",
             f"{rec['gli']:.4f}",
             f"{rec['peak_leg_force_n']:.0f}",
+            f"{rec['peak_push_force_n']:.0f} / {rec['peak_pull_force_n']:.0f}",
             f"{rec['min_lsi_kn_per_um']:.4f}",
             f"{rec['min_inverse_condition']:.3f}",
+            f"{rec['min_leg_clearance_mm']:.1f}",
             f"{rec['home_height_mm']:.1f}",
             f"{lim['constraint']}{where}{leg}",
             f"{paper['wsi_deg']:g} / {paper['gsi_kn_per_um']:g} / {paper['gli']:g}" if paper else "",
         )
-    Console(width=max(Console().width, 160)).print(table)
+    Console(width=max(Console().width, 200)).print(table)
 
 
 def _evaluate_file(src: Path, out: Path, rig, sched, quiet: bool) -> None:

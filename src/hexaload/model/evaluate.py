@@ -119,6 +119,7 @@ def index_records(labels, designs, rig: Rig | None = None, settings: IndexSettin
     labels : sequence of str
     designs : sequence of Design
     """
+    from hexaload.model.bodies import pair_name
     from hexaload.model.registry import index_values
     from hexaload.paper import TABLE4 as PAPER_TABLE4
 
@@ -135,6 +136,7 @@ def index_records(labels, designs, rig: Rig | None = None, settings: IndexSettin
                 "constraint": LIMIT_NAMES[int(res.limit[i])],
                 "azimuth_deg": float(res.limit_azimuth_deg[i]),
                 "leg": int(res.limit_leg[i]) or None,
+                "pair": pair_name(int(res.limit_pair[i])) if res.limit_pair[i] >= 0 else None,
             },
             "design": d.model_dump(),
         }
