@@ -5,6 +5,7 @@ Run on purpose (not part of the tests)::
     python benchmarks/bench_indices.py --legacy-src /work/legacy/src     # old and new in one run
     python benchmarks/bench_indices.py                                   # the new path only
     python benchmarks/bench_indices.py --quick --legacy-src /work/legacy/src
+    python benchmarks/bench_indices.py --rig benchmarks/rig_25kN.toml   # the paper's model and a physical rig side by side
 
 Each measurement runs in a fresh worker process pinned to one core, with one BLAS thread
 (``threadpoolctl``); the numba kernel is single-threaded. Old (``--legacy-src``: a checkout of the
@@ -12,6 +13,10 @@ pre-kernel package, put first on ``PYTHONPATH``) and new workers alternate, repe
 repetition, so that both see the same machine load; ``os.getloadavg()`` is printed around every
 repetition. Per repetition a worker times ``--designs`` random designs of the paper's box one
 per call and as one batch; the report gives the median over repetitions (and the range).
+
+With ``--rig FILE`` the new path is timed twice per repetition, on the default rig (legs are
+lines, nothing weighs anything) and on FILE's rig (e.g. leg bodies, masses and a tilted gravity:
+interference and gravity in the kernel), alternating.
 
 It also reports the numba compile time of the first call (empty cache) and the start time with
 the cache on disk, and, with ``--legacy-src``, the largest differences of WSI, GSI, GLI and the
@@ -55,9 +60,10 @@ def worker(args) -> None:
     from threadpoolctl import threadpool_limits
 
     t0 = time.perf_counter()
-    from hexaload.model import compute_indices
+    from hexaload.model import Rig, compute_indices
 
     t_import = time.perf_counter() - t0
+    rig = Rig.from_toml(args.rig_file) if args.rig_file else Rig()
     out: dict = {"import_s": t_import}
     with threadpool_limits(1):
         x0 = BUILTIN[0]
@@ -66,16 +72,17 @@ def worker(args) -> None:
         out["first_call_s"] = time.perf_counter() - t0
         if args.task == "time":
             X = paper_box_designs(args.designs, args.seed)
-            compute_indices(X[:4])  # warm-up
+            compute_indices(X[:4], rig)  # warm-up
             times = []
             for x in X:
                 t0 = time.perf_counter()
-                compute_indices(x)
+                compute_indices(x, rig)
                 times.append(time.perf_counter() - t0)
             out["one_per_call_ms"] = 1e3 * statistics.median(times)
             t0 = time.perf_counter()
-            compute_indices(X)
+            res = compute_indices(X, rig)
             out["batch_ms"] = 1e3 * (time.perf_counter() - t0) / len(X)
+            out["mean_wsi_deg"] = float(np.mean(res.wsi_deg))
         elif args.task == "values":
             X = np.vstack([BUILTIN, paper_box_designs(args.designs, args.seed)])
             res = compute_indices(X)
@@ -83,7 +90,9 @@ def worker(args) -> None:
     print(json.dumps(out))
 
 
-def run_worker(path_src: Path, task: str, *, designs: int, seed: int, cpu: int, out: str = "", env_extra=None) -> dict:
+def run_worker(
+    path_src: Path, task: str, *, designs: int, seed: int, cpu: int, out: str = "", env_extra=None, rig_file=None
+) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(path_src)
     env.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -92,6 +101,8 @@ def run_worker(path_src: Path, task: str, *, designs: int, seed: int, cpu: int, 
     cmd = [sys.executable, __file__, "--worker", task, "--designs", str(designs), "--seed", str(seed), "--cpu", str(cpu)]
     if out:
         cmd += ["--out", out]
+    if rig_file:
+        cmd += ["--rig-file", str(rig_file)]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
     if proc.returncode != 0:
         raise SystemExit(f"worker failed ({path_src}, {task}):\n{proc.stderr}")
@@ -119,7 +130,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--cpu", type=int, default=0, help="core the workers are pinned to")
     ap.add_argument("--quick", action="store_true", help="100 designs, 3 repetitions, 200 compared")
+    ap.add_argument("--rig", type=Path, help="also time the new path on this rig (TOML with a [rig] table)")
     ap.add_argument("--worker", choices=("time", "values"), help=argparse.SUPPRESS)
+    ap.add_argument("--rig-file", default="", help=argparse.SUPPRESS)
     ap.add_argument("--out", default="", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
@@ -131,6 +144,10 @@ def main() -> None:
     paths = {"new": SRC}
     if args.legacy_src is not None:
         paths = {"old": args.legacy_src.resolve(), "new": SRC}
+    rigs = {name: None for name in paths}
+    if args.rig is not None:
+        paths[f"new on {args.rig.name}"] = SRC
+        rigs[f"new on {args.rig.name}"] = args.rig.resolve()
     print(f"hexaload indices benchmark on {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"workers pinned to core {args.cpu}, 1 BLAS thread; {args.designs} designs x {args.repeats} repetitions")
     print(f"start: {load()}")
@@ -147,11 +164,11 @@ def main() -> None:
     for rep in range(args.repeats):
         for name, src in paths.items():
             before = load()
-            r = run_worker(src, "time", designs=args.designs, seed=args.seed + rep, cpu=args.cpu)
+            r = run_worker(src, "time", designs=args.designs, seed=args.seed + rep, cpu=args.cpu, rig_file=rigs[name])
             for key in results[name]:
                 results[name][key].append(r[key])
             print(f"  rep {rep + 1} {name}: {r['one_per_call_ms']:.3f} ms/design one per call, "
-                  f"{r['batch_ms']:.3f} ms/design batched   ({before} -> {load()})")
+                  f"{r['batch_ms']:.3f} ms/design batched, mean WSI {r['mean_wsi_deg']:.2f} deg   ({before} -> {load()})")
     for name in paths:
         print(f"{name}: one design per call {summary(results[name]['one_per_call_ms'])} ms/design; "
               f"batched {summary(results[name]['batch_ms'])} ms/design")

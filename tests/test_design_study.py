@@ -115,7 +115,8 @@ def test_cli_study_init_check_and_bad_file(tmp_path):
     r = run_cli("study", "check", "my_study.toml", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "free variables:" in r.stdout and "base_radius in [450.0, 700.0]" in r.stdout
-    assert "fixed genes: stroke = 350.0" in r.stdout and "peak_leg_force_n <= 15000.0" in r.stdout
+    assert "fixed genes: stroke = 350.0" in r.stdout and "peak_push_force_n <= 15000.0" in r.stdout
+    assert "min_leg_clearance_mm >= 10.0" in r.stdout and "barrel_diameter = 160.0" in r.stdout
     r = run_cli("study", "init", "--out", "my_study.toml", cwd=tmp_path)
     assert r.returncode == 2 and "--overwrite" in r.stderr
     bad = tmp_path / "bad.toml"

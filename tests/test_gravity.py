@@ -152,7 +152,7 @@ def test_both_senses_take_the_worse_of_push_and_pull():
     res = {s: compute_indices(x, rig.model_copy(update={"test_force_sense": s})) for s in ("push", "pull", "both")}
     for key in ("peak_leg_force_n", "peak_push_force_n", "peak_pull_force_n"):
         assert getattr(res["both"], key) == max(getattr(res["push"], key), getattr(res["pull"], key)), key
-    lines = compute_indices(x, settings=IndexSettings(use_symmetry=False))  # HEAVY takes the full circle
+    lines = compute_indices(x)
     for key in ("wsi_deg", "gsi_kn_per_um", "gli"):  # the sense and the masses leave these alone
         assert getattr(res["push"], key) == getattr(res["pull"], key) == getattr(lines, key)
 
@@ -168,20 +168,21 @@ def test_pull_without_masses_mirrors_push(rng):
     np.testing.assert_array_equal(pull.peak_push_force_n[ok], push.peak_pull_force_n[ok])
 
 
-def test_loads_that_break_the_symmetry_search_the_full_circle():
+def test_loads_that_break_the_symmetry_equal_the_full_circle():
+    """An off-axis centre of mass or a tilted gravity breaks the layout's symmetry: the sector's
+    poses then carry the six images of the load under the symmetry (SPEC §1's 120-degree
+    rotations and the mirror), which must give the full circle's peaks."""
     x = Design.from_name("baseline").to_array()
     for rig, symmetric in [
         (Rig(moving_mass=200.0, moving_com=(0.0, 0.0, 50.0)), True),
-        (Rig(moving_mass=200.0, moving_com=(10.0, 0.0, 50.0)), False),
-        (Rig(moving_mass=200.0, gravity=(0.0, 9.81, 0.0)), False),
+        (Rig(moving_mass=900.0, moving_com=(60.0, 25.0, 50.0), test_force=2000.0, test_force_sense="both"), False),
+        (Rig(moving_mass=500.0, rod_mass=20.0, gravity=(0.0, 9.81, 0.0), test_force=3000.0), False),
+        (Rig(barrel_mass=30.0, gravity=(4.0, -3.0, -8.0), test_force_sense="pull"), False),
         (Rig(gravity=(0.0, 9.81, 0.0)), True),  # a wall-mounted rig with nothing weighing anything
     ]:
         assert bool(mechanism(x, rig).symmetric_designs()) is symmetric
         res = compute_indices(x, rig)
         full = compute_indices(x, rig, IndexSettings(use_symmetry=False))
-        if not symmetric:  # searched on exactly the full-circle grid
-            for f in res.__dataclass_fields__:
-                a, b = getattr(res, f), getattr(full, f)
-                assert a == b or (np.isnan(a) and np.isnan(b)), f
-        else:
-            assert res.peak_leg_force_n == pytest.approx(full.peak_leg_force_n, rel=1e-9)
+        assert res.wsi_deg == pytest.approx(full.wsi_deg, abs=1e-9)
+        for key in ("peak_leg_force_n", "peak_push_force_n", "peak_pull_force_n", "gli", "min_leg_clearance_mm"):
+            assert getattr(res, key) == pytest.approx(getattr(full, key), rel=1e-9, abs=1e-9), (rig, key)

@@ -7,7 +7,7 @@ its independent references. Everything here is single-threaded and evaluates one
 time, so a design's results never depend on the other designs of a batch.
 
 Per-design inputs are packed by :func:`pack_mechanism`: joints ``A`` and ``B`` of shape
-``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _SENSE`` of ``P`` (n, 34).
+``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _CASES`` of ``P`` (n, 71).
 The arithmetic of the leg vectors and of the cheap tests follows the former numpy search
 operation for operation, so that its decisions (and hence the WSI) are reproduced bit for bit.
 
@@ -80,7 +80,18 @@ _MR = 30
 _CR = 31
 _MASS = 32  # 1.0 when any mass is set
 _SENSE = 33  # test_force_sense: 0 push, 1 pull, 2 both
-_NP = 34
+_NCASE = 34  # load cases of the weight searched (1, or 6 on the sector with loads off the symmetry)
+_CASES = 35  # case k: gravity (3) and moving centre of mass (3) at _CASES + 6 k
+_NP = _CASES + 36
+#: The symmetry group of the joint layout (SPEC §1): rotations by -120 k deg about e_z, and those
+#: followed by the mirror y -> -y. The configuration at azimuth +/-phi + 120 k is the one at phi
+#: moved by such a map, so the weight of a load (g, c_m) there acts as the weight of the load
+#: (T g, T c_m) at phi: the peaks of the full circle are those of the sector under the six loads.
+_SYMMETRY_MAPS = tuple(
+    m @ np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
+    for m in (np.eye(3), np.diag([1.0, -1.0, 1.0]))
+    for a in np.deg2rad([0.0, -120.0, -240.0])
+)
 
 _INTERF = 4
 _SINGULAR = 5
@@ -122,8 +133,9 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     -------
     A, B : ndarray, shape (n, 6, 3)
         Platform joints (moving frame) and base joints.
-    P : ndarray, shape (n, 34)
-        Per-design scalars (see the module constants).
+    P : ndarray, shape (n, 71)
+        Per-design scalars (see the module constants). One load case (``_NCASE``): the caller
+        sets 6 for a design searched on the sector whose loads break the symmetry.
     """
     from hexaload.model.design import leg_sizes_nest
 
@@ -160,6 +172,12 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     P[:, _CR] = flat(mech.rod_com)
     P[:, _MASS] = flat(mech.has_mass).astype(float)
     P[:, _SENSE] = _SENSES[mech.force_sense]
+    P[:, _NCASE] = 1.0
+    g = np.reshape(mech.gravity, (-1, 3))
+    c = np.reshape(mech.moving_com, (-1, 3))
+    for k, T in enumerate(_SYMMETRY_MAPS):
+        P[:, _CASES + 6 * k : _CASES + 6 * k + 3] = g @ T.T
+        P[:, _CASES + 6 * k + 3 : _CASES + 6 * k + 6] = c @ T.T
     A = np.ascontiguousarray(np.reshape(mech.platform_joints, (-1, 6, 3)), dtype=float)
     B = np.ascontiguousarray(np.reshape(mech.base_joints, (-1, 6, 3)), dtype=float)
     return A, B, P
@@ -394,50 +412,55 @@ def _interferes(P, b, V, length, nvec, seg):
 
 @_jit
 def _gravity(P, V, RA, length, Rm, wg):
-    """The weight wrench ``W_g`` on the platform (SPEC §11.2) into ``wg`` (N, N mm about P);
-    zeros without masses."""
-    for k in range(6):
-        wg[k] = 0.0
+    """The weight wrench ``W_g`` on the platform (SPEC §11.2) of each load case into the rows of
+    ``wg`` (6, 6) (N, N mm about P); zeros without masses. Case k has gravity and centre of mass
+    ``P[_CASES + 6 k : _CASES + 6 k + 6]``; the first case is the rig's own."""
+    ncase = int(P[_NCASE])
+    for q in range(ncase):
+        for k in range(6):
+            wg[q, k] = 0.0
     if not (P[_MASS] > 0.0):
         return
-    g0 = P[_GX]
-    g1 = P[_GY]
-    g2 = P[_GZ]
     m = P[_M]
     mb_cb = P[_MB] * P[_CB]
     mr = P[_MR]
     mr_cr = mr * P[_CR]
-    c0 = Rm[0, 0] * P[_CMX] + Rm[0, 1] * P[_CMY] + Rm[0, 2] * P[_CMZ]
-    c1 = Rm[1, 0] * P[_CMX] + Rm[1, 1] * P[_CMY] + Rm[1, 2] * P[_CMZ]
-    c2 = Rm[2, 0] * P[_CMX] + Rm[2, 1] * P[_CMY] + Rm[2, 2] * P[_CMZ]
-    f0 = m * g0
-    f1 = m * g1
-    f2 = m * g2
-    m0 = c1 * f2 - c2 * f1
-    m1 = c2 * f0 - c0 * f2
-    m2 = c0 * f1 - c1 * f0
-    for i in range(6):
-        li = length[i]
-        s0 = V[i, 0] / li
-        s1 = V[i, 1] / li
-        s2 = V[i, 2] / li
-        coef = (mb_cb - mr_cr) / li
-        gs = g0 * s0 + g1 * s1 + g2 * s2
-        G0 = mr * g0 + coef * (g0 - gs * s0)
-        G1 = mr * g1 + coef * (g1 - gs * s1)
-        G2 = mr * g2 + coef * (g2 - gs * s2)
-        f0 += G0
-        f1 += G1
-        f2 += G2
-        m0 += RA[i, 1] * G2 - RA[i, 2] * G1
-        m1 += RA[i, 2] * G0 - RA[i, 0] * G2
-        m2 += RA[i, 0] * G1 - RA[i, 1] * G0
-    wg[0] = f0
-    wg[1] = f1
-    wg[2] = f2
-    wg[3] = m0
-    wg[4] = m1
-    wg[5] = m2
+    for q in range(ncase):
+        o = _CASES + 6 * q
+        g0 = P[o]
+        g1 = P[o + 1]
+        g2 = P[o + 2]
+        c0 = Rm[0, 0] * P[o + 3] + Rm[0, 1] * P[o + 4] + Rm[0, 2] * P[o + 5]
+        c1 = Rm[1, 0] * P[o + 3] + Rm[1, 1] * P[o + 4] + Rm[1, 2] * P[o + 5]
+        c2 = Rm[2, 0] * P[o + 3] + Rm[2, 1] * P[o + 4] + Rm[2, 2] * P[o + 5]
+        f0 = m * g0
+        f1 = m * g1
+        f2 = m * g2
+        m0 = c1 * f2 - c2 * f1
+        m1 = c2 * f0 - c0 * f2
+        m2 = c0 * f1 - c1 * f0
+        for i in range(6):
+            li = length[i]
+            s0 = V[i, 0] / li
+            s1 = V[i, 1] / li
+            s2 = V[i, 2] / li
+            coef = (mb_cb - mr_cr) / li
+            gs = g0 * s0 + g1 * s1 + g2 * s2
+            G0 = mr * g0 + coef * (g0 - gs * s0)
+            G1 = mr * g1 + coef * (g1 - gs * s1)
+            G2 = mr * g2 + coef * (g2 - gs * s2)
+            f0 += G0
+            f1 += G1
+            f2 += G2
+            m0 += RA[i, 1] * G2 - RA[i, 2] * G1
+            m1 += RA[i, 2] * G0 - RA[i, 0] * G2
+            m2 += RA[i, 0] * G1 - RA[i, 1] * G0
+        wg[q, 0] = f0
+        wg[q, 1] = f1
+        wg[q, 2] = f2
+        wg[q, 3] = m0
+        wg[q, 4] = m1
+        wg[q, 5] = m2
 
 
 @_jit
@@ -548,20 +571,23 @@ def _batch_alloc(m):
         np.empty((5, m)),  # per-pair scratch: |a_p|^2, |a_q|^2, a_p . a_q, cos, sin
         np.empty(m),  # rho out
         np.empty(m),  # max |F_i| out (unit force along n, no gravity)
-        np.empty((6, m)),  # y2 = V^T (W_g force, W_g moment / r), rotated with the columns
+        np.empty((6, 6, m)),  # y2[q] = V^T (W_g force, W_g moment / r) of load case q, rotated along
         np.empty(m),  # max |F_i| out with the test force and gravity
         np.empty(m),  # max(0, max F_i) out: the largest push
         np.empty(m),  # max(0, max -F_i) out: the largest pull
+        np.zeros(1, dtype=np.int64),  # load cases held in y2
     )
 
 
 @_jit
-def _batch_put(work, k, Jn, nvec, wg, r):
-    """Put matrix ``Jn``, the force direction ``n`` and the weight wrench ``wg`` (moments
-    scaled by ``1 / r`` as ``Jn``'s columns are) into slot ``k`` of a batch."""
+def _batch_put(work, k, Jn, nvec, wg, r, ncase):
+    """Put matrix ``Jn``, the force direction ``n`` and the weight wrenches ``wg`` of ``ncase``
+    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) into slot ``k`` of a batch
+    (every slot of a batch holds the same number of cases)."""
     W = work[0]
     y = work[1]
     y2 = work[6]
+    work[10][0] = ncase
     for i in range(6):
         for j in range(6):
             W[i, j, k] = Jn[i, j]
@@ -571,12 +597,13 @@ def _batch_put(work, k, Jn, nvec, wg, r):
     y[3, k] = 0.0
     y[4, k] = 0.0
     y[5, k] = 0.0
-    y2[0, k] = wg[0]
-    y2[1, k] = wg[1]
-    y2[2, k] = wg[2]
-    y2[3, k] = wg[3] / r
-    y2[4, k] = wg[4] / r
-    y2[5, k] = wg[5] / r
+    for q in range(ncase):
+        y2[q, 0, k] = wg[q, 0]
+        y2[q, 1, k] = wg[q, 1]
+        y2[q, 2, k] = wg[q, 2]
+        y2[q, 3, k] = wg[q, 3] / r
+        y2[q, 4, k] = wg[q, 4] / r
+        y2[q, 5, k] = wg[q, 5] / r
 
 
 @_jit
@@ -604,6 +631,7 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
     pair = work[3]
     conv = work[4]
     y2 = work[6]
+    ncase = work[10][0]
     for k in range(nb):
         conv[k] = 0.0
     for sweep in range(max_sweeps + 1):
@@ -665,10 +693,11 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                     yq = y[q, k]
                     y[p, k] = c * yp - sn * yq
                     y[q, k] = sn * yp + c * yq
-                    yp = y2[p, k]
-                    yq = y2[q, k]
-                    y2[p, k] = c * yp - sn * yq
-                    y2[q, k] = sn * yp + c * yq
+                    for u in range(ncase):
+                        yp = y2[u, p, k]
+                        yq = y2[u, q, k]
+                        y2[u, p, k] = c * yp - sn * yq
+                        y2[u, q, k] = sn * yp + c * yq
 
 
 @_jit
@@ -688,8 +717,9 @@ def _batch_svd(work, nb, spare, f, sense):
     Outputs per matrix: ``max |F_n|`` of the unit force along n (``work[5]``), and with the test
     force ``f`` of sense ``sense`` (0 push ``f F_n - F_g``, 1 pull ``-f F_n - F_g``, 2 both) and
     the weight: ``max |F|`` (``work[7]``), the largest push ``max(0, max F)`` (``work[8]``) and
-    pull ``max(0, max -F)`` (``work[9]``). A matrix with a zero singular value gets ``rho = 0``
-    and infinite forces.
+    pull ``max(0, max -F)`` (``work[9]``), each the largest over the load cases held
+    (``work[10]``; none: no weight). A matrix with a zero singular value gets ``rho = 0`` and
+    infinite forces.
     """
     W = work[0]
     y = work[1]
@@ -700,6 +730,7 @@ def _batch_svd(work, nb, spare, f, sense):
     fabs = work[7]
     fpush = work[8]
     fpull = work[9]
+    ncase = work[10][0]
     if nb == 0:
         return
     if nb == 1:
@@ -709,12 +740,14 @@ def _batch_svd(work, nb, spare, f, sense):
     else:
         _jacobi_sweeps(work, nb, _JACOBI_MIN_SWEEPS, _JACOBI_MIN_SWEEPS)
         W1, y1, nrm1, y21 = spare[0], spare[1], spare[2], spare[6]
+        spare[10][0] = ncase
         for k in range(nb):
             if rho[k] == 1.0:
                 continue
             for i in range(6):
                 y1[i, 0] = y[i, k]
-                y21[i, 0] = y2[i, k]
+                for u in range(ncase):
+                    y21[u, i, 0] = y2[u, i, k]
                 for j in range(6):
                     W1[i, j, 0] = W[i, j, k]
             _jacobi_sweeps(spare, 1, 0, _JACOBI_MAX_SWEEPS)
@@ -722,7 +755,8 @@ def _batch_svd(work, nb, spare, f, sense):
                 _column_norms(W1, nrm1, 1)
             for i in range(6):
                 y[i, k] = y1[i, 0]
-                y2[i, k] = y21[i, 0]
+                for u in range(ncase):
+                    y2[u, i, k] = y21[u, i, 0]
                 nrm[i, k] = nrm1[i, 0]
                 for j in range(6):
                     W[i, j, k] = W1[i, j, 0]
@@ -745,21 +779,24 @@ def _batch_svd(work, nb, spare, f, sense):
         fq = 0.0
         for i in range(6):
             fi = 0.0
-            gi = 0.0
             for j in range(6):
                 fi += W[i, j, k] * (y[j, k] / nrm[j, k])
-                gi += W[i, j, k] * (y2[j, k] / nrm[j, k])
             fn = max(fn, abs(fi))
-            if sense != 1.0:
-                F = f * fi - gi
-                fa = max(fa, abs(F))
-                fp = max(fp, F)
-                fq = max(fq, -F)
-            if sense != 0.0:
-                F = -f * fi - gi
-                fa = max(fa, abs(F))
-                fp = max(fp, F)
-                fq = max(fq, -F)
+            for u in range(max(ncase, 1)):
+                gi = 0.0
+                if ncase > 0:
+                    for j in range(6):
+                        gi += W[i, j, k] * (y2[u, j, k] / nrm[j, k])
+                if sense != 1.0:
+                    F = f * fi - gi
+                    fa = max(fa, abs(F))
+                    fp = max(fp, F)
+                    fq = max(fq, -F)
+                if sense != 0.0:
+                    F = -f * fi - gi
+                    fa = max(fa, abs(F))
+                    fp = max(fp, F)
+                    fq = max(fq, -F)
         fmax[k] = fn
         fabs[k] = fa
         fpush[k] = fp
@@ -769,7 +806,8 @@ def _batch_svd(work, nb, spare, f, sense):
 @_jit
 def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
-    weight wrench (6), body segments (13, 7) and hull factors (a 14th row), a zero wrench (6)."""
+    weight wrenches of the load cases (6, 6), body segments (13, 7) and hull factors (a 14th
+    row), zero wrenches (6, 6)."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -779,9 +817,9 @@ def _scalar_work():
         np.empty((6, 6)),
         np.empty((6, 6)),
         np.empty((3, 3)),
-        np.empty(6),
+        np.empty((6, 6)),
         np.empty((14, 7)),
-        np.zeros(6),
+        np.zeros((6, 6)),
     )
 
 
@@ -801,7 +839,7 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
         return False
     if hi < thr:
         return True
-    _batch_put(batch1, 0, Jn, nvec, zero, 1.0)
+    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0)
     _batch_svd(batch1, 1, batch1, 1.0, 0.0)
     return not (batch1[4][0] >= thr)
 
@@ -879,6 +917,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     fpull_b = batch[9]
     f = P[_F]
     sense = P[_SENSE]
+    ncase = int(P[_NCASE]) if P[_MASS] > 0.0 else 0
     body = P[_BODY] > 0.0
     clear = P[_CLEAR]
     r = P[_R]
@@ -940,7 +979,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             clear_run = min(clear_run, cl)
             if _normalised_jacobian(P, V, RA, length, Jn):
                 _gravity(P, V, RA, length, Rm, wg)
-                _batch_put(batch, nb, Jn, nvec, wg, r)
+                _batch_put(batch, nb, Jn, nvec, wg, r, ncase)
                 slot[nb] = j
                 slot_lsi[nb] = _lsi(P, V, length, nvec)
                 slot_clear[nb] = cl
@@ -1080,7 +1119,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         clear_min = min(clear_min, cl)
         if _normalised_jacobian(P, V, RA, length, Jn):
             _gravity(P, V, RA, length, Rm, wg)
-            _batch_put(batch, nb, Jn, nvec, wg, r)
+            _batch_put(batch, nb, Jn, nvec, wg, r, ncase)
             nb += 1
         else:
             fmax_set = math.inf
@@ -1207,7 +1246,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0)
+                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0)
                     _batch_svd(batch1, 1, batch1, 1.0, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
@@ -1221,9 +1260,9 @@ def inverse_condition_batch(Jn):
     n = Jn.shape[0]
     work = _batch_alloc(max(n, 1))
     nvec = np.zeros(3)
-    zero = np.zeros(6)
+    zero = np.zeros((6, 6))
     for k in range(n):
-        _batch_put(work, k, Jn[k], nvec, zero, 1.0)
+        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0)
     _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0)
     return work[4][:n].copy()
 

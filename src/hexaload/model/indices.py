@@ -232,9 +232,10 @@ def compute_indices(
     ----------
     designs : Design, array_like (..., 5) or Mechanism
         Genes in SPEC units, or a prepared mechanism (then ``rig`` and ``rig_arrays`` are
-        ignored; its joints are used as they are). A design without the layout's symmetry
-        (:meth:`Mechanism.symmetric_designs`: a mechanism marked ``symmetric=False``, an
-        off-axis centre of mass or a tilted gravity) is searched over the full circle.
+        ignored; its joints are used as they are). A mechanism marked ``symmetric=False``
+        (measured or perturbed joints) is searched over the full circle; loads that break the
+        symmetry (:meth:`Mechanism.symmetric_designs`) are searched on the sector as their six
+        images under the symmetry.
     rig : Rig, optional
     settings : IndexSettings, optional
     rig_arrays : mapping of str to array_like, optional
@@ -256,10 +257,13 @@ def compute_indices(
     outi = np.empty((n, _kernel.N_INT_OUT), dtype=np.int64)
     limit_phi = np.empty(n)
     A, B, P = _kernel.pack_mechanism(mech)
-    # The fundamental sector serves a design whose joints and loads have the layout's symmetry;
-    # the others (measured joints, an off-axis centre of mass, a tilted gravity) take the full
-    # circle. The choice is per design, so a design's values do not depend on its batch.
-    sector = np.reshape(mech.symmetric_designs(), -1) if st.use_symmetry else np.zeros(n, dtype=bool)
+    # The fundamental sector serves a design whose joints have the layout's symmetry (measured or
+    # perturbed joints take the full circle); where its loads break the symmetry (an off-axis
+    # centre of mass, a tilted gravity), the sector's poses carry the six images of the load
+    # under the symmetry, which stand for the rest of the circle. The choice is per design, so
+    # a design's values do not depend on its batch.
+    sector = np.full(n, bool(st.use_symmetry and mech.symmetric))
+    P[:, _kernel._NCASE] = np.where(sector & ~np.reshape(mech.symmetric_designs(), -1), 6.0, 1.0)
     for use_sector in (True, False):
         rows = np.flatnonzero(sector == use_sector)
         if rows.size == 0:
