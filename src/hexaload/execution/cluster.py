@@ -7,7 +7,7 @@ through :func:`hexaload.execution.worker.run_task`, which checks the worker's pa
 against the client's (a worker that joins later is checked too). A worker that dies while
 running a task is replaced by Dask (a LocalCluster's nanny starts it again) and the scheduler
 runs the task elsewhere; after ``distributed.scheduler.allowed-failures`` deaths it gives up and
-:class:`~hexaload.execution.scheduler.TaskFailed` names the task.
+:class:`~hexaload.execution.spec.TaskFailed` names the task.
 
 Dask is optional: ``pip install "hexaload[cluster]"``.
 """
@@ -23,7 +23,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from hexaload.execution import worker
-from hexaload.execution.spec import SchedulerError, SchedulerSpec
+from hexaload.execution.spec import SchedulerError, SchedulerSpec, TaskFailed, available_cpus
 from hexaload.execution.worker import package_versions, run_task
 
 __all__ = ["CONNECT_TIMEOUT", "DaskPool", "require_dask"]
@@ -72,8 +72,6 @@ class DaskPool:
         self.owned = spec.kind == "dask-local"
         try:
             if spec.kind == "dask-local":
-                from hexaload.execution.local import available_cpus
-
                 cpus = available_cpus()
                 n = int(spec.workers or 1)
                 if n > cpus:
@@ -171,8 +169,6 @@ class DaskPool:
     ) -> None:
         """Run ``fn`` on every task on the cluster; ``on_result(index, result)`` as they finish."""
         distributed = require_dask(str(self.spec))
-        from hexaload.execution.scheduler import TaskFailed
-
         token = uuid.uuid4().hex[:12]
         futures = [
             self.client.submit(run_task, fn, t, self.versions, key=f"hexaload-{_safe(names[i])}-{token}-{i}", pure=False)

@@ -4,7 +4,7 @@ Each worker is its own single-process :class:`concurrent.futures.ProcessPoolExec
 *slot*); the pool hands the next task to whichever slot is free, one task at a time. So a worker
 that dies (killed, out of memory, a crash in a C extension) loses only the task it was running:
 its slot is started again and that task is retried (up to ``retries`` times, then
-:class:`~hexaload.execution.scheduler.TaskFailed` names it); the other workers go on. The
+:class:`~hexaload.execution.spec.TaskFailed` names it); the other workers go on. The
 workers stay up between calls (a warm pool: a whole run or study starts each worker once) until
 the pool is closed.
 
@@ -29,7 +29,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from hexaload.execution.spec import SchedulerError
+from hexaload.execution.spec import SchedulerError, TaskFailed, available_cpus
 from hexaload.execution.worker import setup_worker
 
 __all__ = ["DEFAULT_RETRIES", "LocalPool", "available_cpus", "default_start_method"]
@@ -40,14 +40,6 @@ DEFAULT_RETRIES = 2
 #: the compiled index kernel, see :mod:`hexaload.model._warm_kernel`).
 FORKSERVER_PRELOAD = ("hexaload.execution._forkserver_init", "numpy", "hexaload.model.evaluate",
                       "hexaload.model._warm_kernel")
-
-
-def available_cpus() -> int:
-    """CPUs this process may run on (its affinity mask where the platform has one)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):  # macOS, Windows
-        return max(1, os.cpu_count() or 1)
 
 
 def default_start_method() -> str:
@@ -237,8 +229,6 @@ class LocalPool:
 
         An exception of a task (or of ``on_result``) ends the other workers' tasks and is raised.
         """
-        from hexaload.execution.scheduler import TaskFailed
-
         if self._closed:
             raise RuntimeError("the pool is closed")
         n = len(tasks)

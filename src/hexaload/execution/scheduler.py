@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
-from hexaload.execution.spec import SchedulerError, SchedulerSpec, parse_scheduler
+from hexaload.execution.spec import SchedulerError, SchedulerSpec, TaskFailed, available_cpus, parse_scheduler
 from hexaload.execution.worker import in_worker
 
 T = TypeVar("T")
@@ -38,10 +38,6 @@ __all__ = [
     "shared_pool",
     "shutdown_shared_pools",
 ]
-
-
-class TaskFailed(RuntimeError):
-    """A task could not be finished: the worker processes running it kept dying."""
 
 
 class Scheduler:
@@ -141,8 +137,6 @@ class Scheduler:
         if self.serial:
             return 1
         if self.spec.kind == "local":
-            from hexaload.execution.local import available_cpus
-
             return max(1, min(int(self.spec.workers or 1), available_cpus()))
         return self._get_backend().workers
 

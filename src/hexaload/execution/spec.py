@@ -1,17 +1,22 @@
 """Scheduler specifications: the text a user gives (``local:2``, ``dask-local:4``,
-``tcp://HOST:PORT``, a scheduler file) parsed into a :class:`SchedulerSpec`.
+``tcp://HOST:PORT``, a scheduler file) parsed into a :class:`SchedulerSpec`; the layer's two
+errors and the CPUs a specification's workers may use.
 
 Every bad specification raises :class:`SchedulerError` (a ``ValueError``) whose message names
-the parameter (``scheduler`` or ``scheduler_file``), the allowed forms and the value given.
+the parameter (``scheduler`` or ``scheduler_file``), the allowed forms and the value given. A
+task whose workers keep dying raises :class:`TaskFailed`. The backends (``local``, ``cluster``)
+import these from here, and :mod:`~hexaload.execution.scheduler` imports the backends, so the
+modules of the layer import each other in one direction only.
 """
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["ALLOWED_FORMS", "SchedulerError", "SchedulerSpec", "parse_scheduler"]
+__all__ = ["ALLOWED_FORMS", "SchedulerError", "SchedulerSpec", "TaskFailed", "available_cpus", "parse_scheduler"]
 
 #: The forms a scheduler specification may take (for messages and help texts).
 ALLOWED_FORMS = "local:N (a process pool), dask-local:N (a Dask LocalCluster) or tcp://HOST:PORT (a Dask scheduler)"
@@ -36,6 +41,18 @@ class SchedulerError(ValueError):
     def __init__(self, parameter: str, message: str) -> None:
         super().__init__(message)
         self.parameter = parameter
+
+
+class TaskFailed(RuntimeError):
+    """A task could not be finished: the worker processes running it kept dying."""
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the platform has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # macOS, Windows
+        return max(1, os.cpu_count() or 1)
 
 
 @dataclass(frozen=True)

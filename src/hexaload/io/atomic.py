@@ -2,18 +2,51 @@
 
 A reader never sees a half-written file, and an interrupted run leaves either the old file or
 the new one.
+
+Temporaries are hidden and marked as hexaload's: ``.<name>.<8 random>.hexaload.tmp`` beside the
+file ``<name>`` being written (:func:`atomic_path`), ``.<name>.<8 random>.hexaload.staging``
+beside the folder ``<name>`` (:func:`staged_dir`). A process killed in the middle of a write
+(SIGKILL) leaves one behind; :func:`temporary_target` recognises them, and the next writer that
+holds the output's lock removes them (:mod:`hexaload.runs.guard`).
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "save_figure", "staged_dir"]
+__all__ = [
+    "STAGING_SUFFIX",
+    "TEMP_SUFFIX",
+    "atomic_path",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "save_figure",
+    "staged_dir",
+    "temporary_target",
+]
+
+#: Suffix of the temporary file of an atomic write (after the 8 random characters of ``mkstemp``).
+TEMP_SUFFIX = ".hexaload.tmp"
+#: Suffix of the staging folder of :func:`staged_dir`.
+STAGING_SUFFIX = ".hexaload.staging"
+# tempfile's random part: 8 characters of a-z, 0-9 and "_"
+_TEMPORARY = re.compile(r"^\.(?P<target>.+)\.[a-z0-9_]{8}(?:" + re.escape(TEMP_SUFFIX) + "|" + re.escape(STAGING_SUFFIX) + r")$")
+
+
+def temporary_target(name: str) -> str | None:
+    """The name of the file or folder whose temporary is called ``name``, or None.
+
+    ``".front.csv.k2x9_a0b.hexaload.tmp"`` → ``"front.csv"``; a name of any other form (a
+    temporary of another program, a hexaload file) → None.
+    """
+    m = _TEMPORARY.match(name)
+    return m.group("target") if m else None
 
 
 @contextlib.contextmanager
@@ -24,7 +57,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=TEMP_SUFFIX, dir=path.parent)
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -93,7 +126,7 @@ def staged_dir(out: str | Path) -> Iterator[Path]:
         raise ValueError(f"{out}: exists and is not a folder")
     parent = out.absolute().parent
     parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".staging", dir=parent))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=STAGING_SUFFIX, dir=parent))
     try:
         yield tmp
         out.mkdir(parents=True, exist_ok=True)

@@ -15,7 +15,9 @@ Before the block runs (and before an ``overwrite``/``redo`` deletes anything) th
 4. creates the missing parent folders and takes the output's lock, an exclusive ``flock`` on
    ``.<name>.lock`` beside ``out`` (:class:`~hexaload.runs.lock.OutputLock`), so a second writer
    is refused at once and a crashed one leaves no stale lock; an unwritable place is refused
-   here, with the operating system's reason.
+   here, with the operating system's reason;
+5. removes the hidden temporaries of atomic writes that a killed writer of the same output left
+   (:func:`remove_stale_temporaries`): they are stale, since the guard now holds the lock.
 
 Nested writers of the same process (a study writing its sub-studies) re-enter a held guard.
 If the block fails, the parent folders the guard created, and ``out`` itself when it was
@@ -26,15 +28,17 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
+from hexaload.io.atomic import temporary_target
 from hexaload.runs.lock import OutputLock
 from hexaload.runs.metadata import RUN_INFO
 from hexaload.validation import ParameterError
 
-__all__ = ["OutputGuard", "check_not_input", "lock_path", "output_guard"]
+__all__ = ["OutputGuard", "check_not_input", "lock_path", "output_guard", "remove_stale_temporaries"]
 
 #: Lock files held by this process: resolved path -> [guard, depth].
 _HELD: dict[str, list[Any]] = {}
@@ -150,6 +154,81 @@ def _check_run_folders(out: Path, *, folder: bool, kind: str, may_write_into: tu
             )
 
 
+def _claimed(name: str, locked: set[str]) -> bool:
+    """``name`` belongs to an output with its own lock in the same folder (itself, a side-car
+    ``<output>.run.json``, a work folder ``<output>.partial``)."""
+    return any(name == m or name.startswith(m + ".") for m in locked)
+
+
+def _locks_in(names: list[str]) -> set[str]:
+    """The outputs among the file ``names`` of a folder that have a lock file ``.<name>.lock`` (held,
+    or left by a killed writer)."""
+    return {n[1:-len(".lock")] for n in names if n.startswith(".") and n.endswith(".lock") and len(n) > len("..lock")}
+
+
+def _remove(path: Path) -> bool:
+    try:
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
+    except OSError:
+        return False
+    return True
+
+
+def remove_stale_temporaries(out: str | Path, *, folder: bool, outputs: Iterable[str | Path] = ()) -> list[Path]:
+    """Remove the temporaries of atomic writes that a killed writer of ``out`` left behind.
+
+    Call it only while holding the lock of ``out`` (:class:`OutputGuard` does): then no other
+    process writes ``out``, and every temporary of it is stale. Only names of hexaload's
+    temporaries (:func:`hexaload.io.atomic.temporary_target`) are touched, and only those of
+    ``out``:
+
+    * beside ``out``: the temporaries of ``out`` itself and of ``outputs``, and for a file
+      ``out`` those of the files named ``<out>.<...>`` (side-cars such as ``plan.csv.run.json``)
+      unless such a file is an output with a lock file of its own;
+    * inside a folder ``out``, at any depth: every temporary, except those of an output inside
+      it that has a lock file of its own (``.<name>.lock``, held or left by a killed writer: it is
+      that output's writer that removes them) and everything below such an output.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The removed files and staging folders.
+    """
+    out = _resolve(out)
+    removed: list[Path] = []
+    parent = out.parent
+    outputs = {o.name for o in map(_resolve, outputs) if o.parent == parent}
+    try:
+        beside = os.listdir(parent)
+    except OSError:
+        beside = []
+    others = _locks_in(beside) - {out.name}
+
+    def mine(target: str) -> bool:
+        if target == out.name or target in outputs:
+            return True
+        return not folder and target.startswith(out.name + ".") and not _claimed(target, others)
+
+    for name in beside:
+        target = temporary_target(name)
+        if target is not None and mine(target) and _remove(parent / name):
+            removed.append(parent / name)
+    if not folder or not out.is_dir():
+        return removed
+    for top, dirs, files in os.walk(out):
+        here = Path(top)
+        locked = _locks_in(files)
+        for name in [*files, *dirs]:
+            target = temporary_target(name)
+            if target is not None and not _claimed(target, locked) and _remove(here / name):
+                removed.append(here / name)
+        dirs[:] = [d for d in dirs if temporary_target(d) is None and not _claimed(d, locked)]
+    return removed
+
+
 def _make_parents(path: Path, name: str) -> list[Path]:
     """Create the missing folders above ``path``; return those created (outermost first)."""
     missing = []
@@ -217,6 +296,7 @@ class OutputGuard:
         self._out_existed = self.out.exists()
         self._lock: OutputLock | None = None
         self._reentered = False
+        self.removed_temporaries: list[Path] = []
         check_not_input(self.out, dict(inputs or {}), outputs=outputs, name=name)
         _check_shape(self.out, folder=folder, replace=replace, name=name)
         held = _HELD.get(str(self.lock_file))
@@ -236,6 +316,8 @@ class OutputGuard:
             self._remove_created()
             raise
         _HELD[str(self.lock_file)] = [self, 1]
+        #: Temporaries of a killed writer of ``out`` removed when the lock was taken.
+        self.removed_temporaries = remove_stale_temporaries(self.out, folder=folder, outputs=outputs)
 
     @property
     def held(self) -> bool:

@@ -49,7 +49,7 @@ from hexaload.optimisation.nsga2 import AlgorithmState, GenerationReport, NSGA2R
 from hexaload.runs.checkpoint import Checkpoint, load_checkpoint, write_checkpoint
 from hexaload.runs.fronts import population_columns
 from hexaload.runs.guard import output_guard
-from hexaload.runs.metadata import note_resume, write_run_info
+from hexaload.runs.metadata import RUN_INFO, note_resume, read_run_info, write_run_info
 from hexaload.runs.settings import check_same_settings, normalise, problem_fingerprint
 from hexaload.validation import check_bool, check_real
 
@@ -287,9 +287,35 @@ def prepare_nsga2(
         if run.n_gen < ck.generation:
             raise ValueError(f"n_gen must be >= the checkpointed generation {ck.generation}, got {run.n_gen}")
         start = ck.algorithm_state()
+        _check_run_info(run_dir, fingerprint, run.seed)
     return PreparedRun(run_dir=run_dir, task=NSGA2Task(problem, options, start), fingerprint=fingerprint,
                        checkpoint=ck, labels=labels, command=command, seed=run.seed, n_gen=run.n_gen,
                        run=run)  # fmt: skip
+
+
+def _check_run_info(run_dir: Path, fingerprint: dict[str, Any], seed: int) -> None:
+    """Refuse to resume a folder whose ``run.json`` records other settings than its checkpoint.
+
+    The settings of the checkpoint and of the call agree (checked before); a ``run.json`` edited
+    by hand (another seed or population size) would claim settings the results do not have. Its
+    ``n_gen`` is not compared: every resume records the ``n_gen`` it runs to. A missing
+    ``run.json`` is no refusal: the resume writes it again from the checkpoint (:func:`_open_folder`).
+    """
+    path = run_dir / RUN_INFO
+    if not path.exists():
+        return
+    info = read_run_info(run_dir)
+    config = info.get("config") if isinstance(info, dict) else None
+    if not isinstance(config, dict):
+        raise ValueError(f"{path}: not the run metadata of an NSGA-II run (no 'config' table); "
+                         "delete it and resume: it is then written again from the checkpoint")
+    recorded = {"seed": info.get("seed"), "config": {k: v for k, v in config.items() if k != "n_gen"}}
+    check_same_settings(
+        recorded, {"seed": seed, "config": fingerprint},
+        what=f"cannot resume {run_dir}: {path} records other settings than the checkpoint and this call "
+             "(recorded -> checkpoint)",
+        hint=f"restore {RUN_INFO}, or delete it and resume: it is then written again from the checkpoint",
+    )
 
 
 def compute_nsga2(task: NSGA2Task) -> ComputedRun:
@@ -310,7 +336,12 @@ def _open_folder(prepared: PreparedRun) -> list[dict[str, float]]:
         summary = _read_summary(run_dir, ck.generation, prepared.labels)
         if prepared.n_gen > ck.generation:  # the front of an earlier finish would be stale from now on
             (run_dir / "front.csv").unlink(missing_ok=True)
-        note_resume(run_dir, at_generation=ck.generation, n_gen=prepared.n_gen)
+        note = {}
+        if not (run_dir / RUN_INFO).exists():  # deleted: written again from what runs (= the checkpoint)
+            write_run_info(run_dir, command=prepared.command, config={**prepared.fingerprint, "n_gen": prepared.n_gen},
+                           seed=prepared.seed)  # fmt: skip
+            note = {"run_info": f"{RUN_INFO} was missing; written again from the checkpoint"}
+        note_resume(run_dir, at_generation=ck.generation, n_gen=prepared.n_gen, **note)
         return summary
     run_dir.mkdir(parents=True, exist_ok=True)
     _remove_orphans(run_dir)

@@ -48,7 +48,7 @@ from hexaload.io.tables import format_number, write_csv
 from hexaload.model.design import Rig
 from hexaload.model.indices import LIMIT_NAMES, IndexSettings
 from hexaload.model.vocabulary import GENE_NAMES, OBJECTIVES
-from hexaload.runs.guard import OutputGuard
+from hexaload.runs.guard import OutputGuard, remove_stale_temporaries
 from hexaload.runs.lock import OutputLock
 from hexaload.runs.metadata import package_versions, sidecar_path, write_run_info
 from hexaload.runs.settings import differences
@@ -259,6 +259,7 @@ class SamplingRun:
         pdir.mkdir(parents=True, exist_ok=True)
         lock_fh = OutputLock(pdir / _LOCK, what=str(out), doing="sampling into it")
         try:
+            remove_stale_temporaries(pdir, folder=True)  # a killed run's, now that the lock is ours
             state_path = pdir / _STATE
             if state_path.exists():
                 state = _read_state(state_path)

@@ -48,7 +48,9 @@ __all__ = [
 #: File name of the report in the run folder.
 REPORT_HTML = "report.html"
 
-#: Stage → (folder, title used when the stage's summary is missing).
+#: Stage → (folder, title used when the stage's summary is missing), for every stage of
+#: :data:`hexaload.studies.reproduce.STAGES` in its order (the report reads the run folder and does
+#: not import the study, which imports it; ``tests/test_report_html.py`` checks the two agree).
 STAGE_FOLDERS: dict[str, tuple[str, str]] = {
     "indices": ("01_indices", "Indices of the paper's designs"),
     "workspace": ("02_workspace", "Workspace (Figures 2 and 10)"),
@@ -492,11 +494,9 @@ _STAGE_FIGURES: dict[str, tuple[str, Callable[[Path, Path], list[FigureBlock]]]]
 
 
 def _reproduce_sections(run_dir: Path) -> list[Section]:
-    from hexaload.studies.reproduce import STAGES
-
     status = _json(run_dir / "stages.json").get("stages", {})
     sections = []
-    for name, _ in STAGES:
+    for name in STAGE_FOLDERS:  # the stages of reproduce.STAGES, in their order
         folder_name, default_title = STAGE_FOLDERS.get(name, (name, name))
         folder = run_dir / folder_name
         summary = run_dir / f"{name}.summary.md"
