@@ -3,13 +3,18 @@ the library's parameter names to the command-line flags.
 
 The library names Python parameters in its messages (``pop_size must be an integer >= 2, got
 1``; ``pass overwrite=True to replace it``); :func:`cli_message` rewrites them for the command
-line (``--pop must be ...``; ``pass --overwrite to replace it``).
+line (``--pop must be ...``; ``pass --overwrite to replace it``). The flag of a parameter is the
+one of :data:`PARAMETER_FLAGS` unless the command's entry of :data:`COMMAND_FLAGS` names another
+(``n_samples`` is ``--n`` of ``tolerance`` but ``--samples`` of ``calibrate``); the error
+handler of :mod:`hexaload.cli.main` passes the command's arguments, so the flags are those of
+the command that failed.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +24,7 @@ from hexaload.io.jsonio import dumps
 from hexaload.model.design import Rig
 from hexaload.validation import ParameterError
 
-__all__ = ["EXIT_NO_FEASIBLE", "PARAMETER_FLAGS", "cli_message", "echo_json", "guard_output", "load_rig", "open_scheduler", "parse_float_list",
+__all__ = ["COMMAND_FLAGS", "EXIT_NO_FEASIBLE", "PARAMETER_FLAGS", "cli_message", "command_flags", "echo_json", "guard_output", "load_rig", "open_scheduler", "parse_float_list",
            "release_outputs", "write_report_html"]
 
 #: Exit code of ``design`` and ``select --study`` when no design meets every constraint (the
@@ -40,7 +45,8 @@ SCHEDULER_FILE_OPTION = typer.Option(
 )
 DASHBOARD_OPTION = typer.Option(False, "--dashboard", help="With dask-local:N, serve Dask's dashboard on 127.0.0.1.")
 
-#: Library parameter name → command-line flag (the same name throughout the commands).
+#: Library parameter name → command-line flag: the flag of every command that does not name
+#: another in :data:`COMMAND_FLAGS`.
 PARAMETER_FLAGS: dict[str, str] = {
     "pop_size": "--pop",
     "n_gen": "--gen",
@@ -92,23 +98,57 @@ PARAMETER_FLAGS: dict[str, str] = {
     "checkpoint_seconds": "--checkpoint-every",
     "scheduler": "--scheduler",
     "scheduler_file": "--scheduler-file",
+    "seeds": "--seeds",
 }
+
+#: Per command (its words as typed: ``"calibrate"``, ``"campaign plan"``): the library
+#: parameters whose flag differs from :data:`PARAMETER_FLAGS`. A parameter that two commands
+#: spell differently gets the less common spelling here.
+COMMAND_FLAGS: dict[str, dict[str, str]] = {
+    "calibrate": {"n_samples": "--samples"},
+}
+
+
+def command_flags(command: str | Sequence[str] | None = None) -> dict[str, str]:
+    """The flag of each library parameter in ``command``: :data:`PARAMETER_FLAGS` with the
+    command's entry of :data:`COMMAND_FLAGS` over it.
+
+    Parameters
+    ----------
+    command : str or sequence of str, optional
+        The command (``"campaign plan"``), or the argument list of a command line (``["campaign",
+        "plan", "--design", "baseline"]``: the longest entry of :data:`COMMAND_FLAGS` its leading
+        words spell). None: the defaults.
+    """
+    if command is None:
+        return dict(PARAMETER_FLAGS)
+    words = command.split() if isinstance(command, str) else [str(a) for a in command]
+    lead: list[str] = []
+    for word in words:
+        if word.startswith("-"):
+            break
+        lead.append(word)
+    matches = [name for name in COMMAND_FLAGS if lead[: len(name.split())] == name.split()]
+    overrides: Mapping[str, str] = COMMAND_FLAGS[max(matches, key=lambda n: len(n.split()))] if matches else {}
+    return {**PARAMETER_FLAGS, **overrides}
 
 _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
 
 
-def cli_message(exc: ValueError) -> str:
-    """The message of a library error with its Python parameter names turned into flags."""
+def cli_message(exc: ValueError, command: str | Sequence[str] | None = None) -> str:
+    """The message of a library error with its Python parameter names turned into the flags of
+    ``command`` (a name or an argument list, see :func:`command_flags`; None: the defaults)."""
+    flags = command_flags(command)
     text = str(exc)
     parameter = exc.parameter if isinstance(exc, ParameterError) else getattr(exc, "parameter", None)
-    if isinstance(parameter, str) and parameter in PARAMETER_FLAGS and text.startswith(parameter):
-        text = PARAMETER_FLAGS[parameter] + text[len(parameter):]
+    if isinstance(parameter, str) and parameter in flags and text.startswith(parameter):
+        text = flags[parameter] + text[len(parameter):]
 
     def flag(m: re.Match) -> str:
         name, value = m.group(1), m.group(2)
-        if name not in PARAMETER_FLAGS:
+        if name not in flags:
             return m.group(0)
-        return PARAMETER_FLAGS[name] if value == "True" else f"{PARAMETER_FLAGS[name]} {value}"
+        return flags[name] if value == "True" else f"{flags[name]} {value}"
 
     return _ASSIGN.sub(flag, text)
 

@@ -149,19 +149,19 @@ def _main(args: list[str]) -> int:
             # the interrupt surfaced as another error: raised inside a module's import it comes
             # out as "ImportError: initialization failed", inside a library as what it made of it
             return _interrupted(args, _INTERRUPTED["signal"])
-        return _error_code(exc)
+        return _error_code(exc, args)
     finally:
         for name, handler in previous.items():
             signal.signal(getattr(signal, name), handler)
     return 0
 
 
-def _error_code(exc: Exception) -> int:
-    """Print the one-line message of an error that ended a command; return its exit code."""
+def _error_code(exc: Exception, args: list[str]) -> int:
+    """Print the one-line message of an error that ended the command ``args``; return its exit code."""
     if isinstance(exc, ValueError):
         from hexaload.cli.common import cli_message
 
-        typer.echo(f"error: {cli_message(exc)}", err=True)
+        typer.echo(f"error: {cli_message(exc, args)}", err=True)  # the flags of this command
         return 2
     if isinstance(exc, OSError):
         typer.echo(f"error: {_os_error_text(exc)}", err=True)

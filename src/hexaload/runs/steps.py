@@ -11,12 +11,18 @@ step's result fields beside them. Two containers:
 
 * :func:`write_step` / :func:`read_step`: one JSON file per step (``runs/<method>/seed_0/done.json``);
 * :class:`StepLog`: many named steps in one JSON file with one common config (``stages.json``).
+
+:func:`run_stages` is the stage runner of every study made of named stages (``reproduce``,
+``design``): it runs the stages in order, skips the finished ones (their results are handed to
+the later stages), times each, records it as done in the :class:`StepLog`, reports progress, and
+takes ``only`` and ``redo``. A new study lists its stages and calls it.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+import time
+from collections.abc import Callable, Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +31,7 @@ from hexaload.io.jsonio import dumps
 from hexaload.runs.metadata import now
 from hexaload.runs.settings import check_same_settings, normalise
 
-__all__ = ["StepLog", "read_step", "write_step"]
+__all__ = ["StepLog", "check_stage_names", "read_step", "run_stages", "write_step"]
 
 _META = ("format", "config", "finished")
 
@@ -161,3 +167,74 @@ class StepLog:
     def save(self) -> None:
         """Write the log (atomically)."""
         atomic_write_text(self.path, dumps(self.doc, indent=2) + "\n")
+
+
+def check_stage_names(only: Collection[str] | None, names: Sequence[str]) -> None:
+    """Refuse names in ``only`` that are not stages (``names``); no-op for None or empty."""
+    unknown = [n for n in only or () if n not in names]
+    if unknown:
+        raise ValueError(f"unknown stage(s) {', '.join(unknown)}; stages: {', '.join(names)}")
+
+
+def run_stages(
+    log: StepLog,
+    stages: Sequence[tuple[str, Callable[[], Any]]],
+    *,
+    results: dict[str, Any] | None = None,
+    only: Collection[str] | None = None,
+    redo: bool = False,
+    on_stage: Callable[[str, str], None] | None = None,
+) -> dict[str, Any]:
+    """Run a study's stages in order, each once: skip the finished ones, record the others.
+
+    For every stage, in order: a finished one (``log.done``) puts its recorded result into
+    ``results``; it is skipped unless ``redo``, and a stage not in ``only`` is skipped as well.
+    A stage that runs is timed (wall clock), its result put into ``results`` (later stages read
+    it there), and recorded with its duration by :meth:`StepLog.mark_done` before the next
+    one starts: an interrupted study loses at most the stage it was in.
+
+    Parameters
+    ----------
+    log : StepLog
+        The study's step log, its config already checked and set.
+    stages : sequence of (str, callable)
+        Stage name and a function of no arguments returning the stage's result (JSON-able);
+        it reads the earlier stages' results from ``results`` (through a shared context).
+    results : dict, optional
+        Filled with the results by stage name (a new dict when None).
+    only : collection of str, optional
+        Run just these stages (the others are still read from the log when finished).
+    redo : bool
+        Run the selected stages again even when finished.
+    on_stage : callable, optional
+        ``on_stage(name, "start" | "done" | "skip")``.
+
+    Returns
+    -------
+    dict
+        ``results``.
+
+    Raises
+    ------
+    ValueError
+        A name of ``only`` that is not a stage.
+    """
+    check_stage_names(only, [name for name, _ in stages])
+    results = {} if results is None else results
+    for name, fn in stages:
+        if log.done(name):
+            results[name] = log.result(name)
+        if (only and name not in only) or (log.done(name) and not redo):
+            if on_stage is not None:
+                on_stage(name, "skip")
+            continue
+        if on_stage is not None:
+            on_stage(name, "start")
+        t0 = time.perf_counter()
+        result = fn()
+        seconds = time.perf_counter() - t0
+        results[name] = result
+        log.mark_done(name, result, seconds=seconds)
+        if on_stage is not None:
+            on_stage(name, "done")
+    return results

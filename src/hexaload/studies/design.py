@@ -41,9 +41,9 @@ not redone when the same command runs again; another study into the same folder 
 
 from __future__ import annotations
 
+import functools
 import json
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -67,7 +67,7 @@ from hexaload.optimisation.pareto import nondominated
 from hexaload.runs.guard import output_guard
 from hexaload.runs.metadata import write_run_info
 from hexaload.runs.nsga2 import run_nsga2
-from hexaload.runs.steps import StepLog, read_step, write_step
+from hexaload.runs.steps import StepLog, read_step, run_stages, write_step
 from hexaload.studies.study_file import Study
 from hexaload.surrogate.fitting import cross_validate, fit_surrogates
 from hexaload.surrogate.surrogates import SurrogateSet
@@ -611,20 +611,8 @@ def _run_design_study(study, out: Path, settings, scheduler, show_progress, on_s
 
     atomic_write_text(out / "study.toml", tomli_w.dumps(study.document))
     ctx = _Context(study, out, settings, scheduler, show_progress)
-    for name in DESIGN_STAGES:
-        if log.done(name):
-            ctx.results[name] = log.result(name)
-            if on_stage is not None:
-                on_stage(name, "skip")
-            continue
-        if on_stage is not None:
-            on_stage(name, "start")
-        t0 = time.perf_counter()
-        result = _STAGES[name](ctx)
-        ctx.results[name] = result
-        log.mark_done(name, result, seconds=time.perf_counter() - t0)
-        if on_stage is not None:
-            on_stage(name, "done")
+    run_stages(log, [(name, functools.partial(_STAGES[name], ctx)) for name in DESIGN_STAGES], results=ctx.results,
+               on_stage=on_stage)  # fmt: skip
     selected = json.loads((out / "selected.json").read_text(encoding="utf-8"))
     atomic_write_text(out / "report.md", design_report(study, log.doc, selected))
     return DesignResult(out, selected, selected.get("status") == "selected", log.doc)

@@ -50,7 +50,7 @@ REPORT_HTML = "report.html"
 
 #: Stage → (folder, title used when the stage's summary is missing), for every stage of
 #: :data:`hexaload.studies.reproduce.STAGES` in its order (the report reads the run folder and does
-#: not import the study, which imports it; ``tests/test_report_html.py`` checks the two agree).
+#: not import the study, which imports it; ``tests/test_stage_runner.py`` checks the two agree).
 STAGE_FOLDERS: dict[str, tuple[str, str]] = {
     "indices": ("01_indices", "Indices of the paper's designs"),
     "workspace": ("02_workspace", "Workspace (Figures 2 and 10)"),

@@ -30,7 +30,7 @@ from hexaload.io.jsonio import dumps
 from hexaload.model.design import Design, Rig
 from hexaload.runs.guard import output_guard
 from hexaload.runs.metadata import write_run_info
-from hexaload.runs.steps import StepLog
+from hexaload.runs.steps import StepLog, check_stage_names, run_stages
 
 __all__ = ["STAGES", "ReproduceSettings", "reproduce"]
 
@@ -532,11 +532,7 @@ def reproduce(
         raise ValueError("the built-in study 'paper' does not describe the paper's problem")
     rig = paper_study.rig if rig is None else rig
     settings = ReproduceSettings() if settings is None else settings
-    names = [n for n, _ in STAGES]
-    if only:
-        unknown = [n for n in only if n not in names]
-        if unknown:
-            raise ValueError(f"unknown stage(s) {', '.join(unknown)}; stages: {', '.join(names)}")
+    check_stage_names(only, [n for n, _ in STAGES])  # before the guard: nothing is written
     out = Path(out)
     with output_guard(out, kind="reproduce", check_run_folders=False):
         return _reproduce(out, rig, settings, only=only, redo=redo, show_progress=show_progress, on_stage=on_stage,
@@ -569,24 +565,16 @@ def _reproduce(out: Path, rig: Rig, settings: ReproduceSettings, *, only, redo, 
 
 
 def _run_stages(ctx: Context, log: StepLog, only, redo: bool, on_stage) -> None:
-    out = ctx.out
-    for name, fn in STAGES:
-        if log.done(name):
-            ctx.results[name] = log.result(name)
-        if (only and name not in only) or (log.done(name) and not redo):
-            if on_stage is not None:
-                on_stage(name, "skip")
-            continue
-        if on_stage is not None:
-            on_stage(name, "start")
-        t0 = time.perf_counter()
-        summary, result = fn(ctx)
-        seconds = time.perf_counter() - t0
-        atomic_write_text(out / f"{name}.summary.md", summary)
-        ctx.results[name] = result
-        log.mark_done(name, result, seconds=seconds)
-        if on_stage is not None:
-            on_stage(name, "done")
+    def stage(name: str, fn: Callable[[Context], tuple[str, Any]]) -> Callable[[], Any]:
+        def run() -> Any:
+            summary, result = fn(ctx)
+            atomic_write_text(ctx.out / f"{name}.summary.md", summary)
+            return result
+
+        return run
+
+    run_stages(log, [(name, stage(name, fn)) for name, fn in STAGES], results=ctx.results, only=only, redo=redo,
+               on_stage=on_stage)  # fmt: skip
 
 
 def _write_html_report(out: Path) -> None:
