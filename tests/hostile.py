@@ -5,6 +5,8 @@ that starts with ``error:`` and names the file or parameter, no traceback, and n
 (:func:`snapshot` before, compared after). :data:`WRITERS` lists every command that writes an
 output with a minimal argument list; ``test_every_writing_command_is_listed`` fails when a new
 command with ``--out`` is not in it, so new commands get the concurrency and bad-path checks too.
+:func:`killed_at_write` runs a command that is SIGKILLed in the middle of an atomic write, and
+:func:`temporaries` lists what such kills leave (``tests/test_hostile_runs.py``).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import contextlib
 import hashlib
 import io
 import json
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -24,8 +27,10 @@ __all__ = [
     "assert_refused",
     "cli",
     "cli_subprocess",
+    "killed_at_write",
     "snapshot",
     "strict_json_loads",
+    "temporaries",
 ]
 
 
@@ -80,6 +85,42 @@ def snapshot(root: Path) -> dict[str, str]:
         for p in sorted(root.rglob("*")):
             out[str(p.relative_to(root))] = "<dir>" if p.is_dir() else hashlib.sha256(p.read_bytes()).hexdigest()
     return out
+
+
+#: Runs ``hexaload ARGS`` and SIGKILLs itself at the rename that would complete the atomic write
+#: of a file named TARGET from a temporary whose path holds MARKER (``.hexaload.tmp``: the
+#: temporary file; ``.hexaload.staging``: a staged folder's move into place).
+_KILLER = """
+import os, signal, sys
+from pathlib import Path
+target, marker, args = sys.argv[1], sys.argv[2], sys.argv[3:]
+real = os.replace
+def replace(src, dst, *a, **k):
+    src = Path(src)
+    staged = src.parent.name.endswith(marker) and src.name == target
+    if Path(dst).name == target and (src.name.endswith(marker) or staged):
+        os.kill(os.getpid(), signal.SIGKILL)
+    return real(src, dst, *a, **k)
+os.replace = replace
+from hexaload.cli.main import main
+sys.exit(main(args))
+"""
+
+
+def killed_at_write(target: str, marker: str, args, *, cwd: Path, timeout: float = 300) -> None:
+    """Run ``hexaload ARGS`` in a separate process that is killed with SIGKILL just before the
+    rename completing the atomic write of the file ``target`` (see :data:`_KILLER`): its
+    temporary stays behind, as after a real kill at that moment."""
+    proc = subprocess.run([sys.executable, "-c", _KILLER, target, marker, *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=timeout)  # fmt: skip
+    assert proc.returncode == -signal.SIGKILL, (proc.returncode, proc.stderr)
+
+
+def temporaries(root: Path) -> list[Path]:
+    """Every hidden temporary of hexaload's atomic writes under ``root`` (files and staging folders)."""
+    from hexaload.io.atomic import temporary_target
+
+    return sorted(p for p in Path(root).rglob("*") if temporary_target(p.name) is not None)
 
 
 def strict_json_loads(text: str):

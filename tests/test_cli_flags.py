@@ -74,7 +74,8 @@ def test_the_longest_command_entry_wins(monkeypatch):
     ("args", "flag"),
     [
         (["calibrate", "--out", "{tmp}/c", "--samples", "999999999"], "--samples must be an integer in [1, 100000]"),
-        (["tolerance", "--design", "baseline", "--n", "999999999", "--out", "{tmp}/t"], "--n must be an integer in [1, 100000]"),
+        (["tolerance", "--design", "baseline", "--n", "999999999", "--out", "{tmp}/t"],
+         "--n must be an integer in [1, 100000]"),
     ],
 )
 def test_the_command_line_names_the_flag_of_the_failing_command(args, flag, tmp_path):

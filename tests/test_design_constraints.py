@@ -40,7 +40,8 @@ def _study(constraints: str, rule: str = "max:gsi_kn_per_um"):
 
 
 def test_constraints_met_labels_and_values_per_constraint():
-    study = _study("wsi_deg = { min = 10.0 }\npeak_leg_force_n = { max = 3000.0 }\nhome_height_mm = { min = 600.0, max = 650.0 }")
+    study = _study("wsi_deg = { min = 10.0 }\npeak_leg_force_n = { max = 3000.0 }\n"
+                   "home_height_mm = { min = 600.0, max = 650.0 }")
     values = {
         "wsi_deg": np.array([9.0, 10.0, 20.0, np.nan]),
         "peak_leg_force_n": np.array([3000.0, 3000.5, 2500.0, 2000.0]),

@@ -11,10 +11,6 @@
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -22,9 +18,7 @@ import pytest
 from hexaload.io.atomic import atomic_path, staged_dir, temporary_target
 from hexaload.runs.guard import lock_path, output_guard, remove_stale_temporaries
 from hexaload.runs.lock import OutputLock
-from tests.hostile import assert_refused, cli, snapshot
-
-ROOT = Path(__file__).resolve().parents[1]
+from tests.hostile import assert_refused, cli, killed_at_write, snapshot, temporaries
 
 
 def _optimize(models: Path, out: Path, *extra):
@@ -54,7 +48,8 @@ def _edit_json(path: Path, edit) -> None:
     [
         (lambda d: d.__setitem__("seed", 2), ["seed: 2 -> 1"]),
         (lambda d: d["config"].__setitem__("pop_size", 16), ["config.pop_size: 16 -> 8"]),
-        (lambda d: (d.__setitem__("seed", 5), d["config"].__setitem__("seed", 5)), ["config.seed: 5 -> 1", "seed: 5 -> 1"]),
+        (lambda d: (d.__setitem__("seed", 5), d["config"].__setitem__("seed", 5)),
+         ["config.seed: 5 -> 1", "seed: 5 -> 1"]),
     ],
 )
 def test_resume_refuses_a_hand_edited_run_json_naming_the_keys(finished_run, small_surrogate_dir, edit, needles):
@@ -112,37 +107,6 @@ def test_a_study_writes_its_run_json_again_from_what_ran(tmp_path):
 # ---------------------------------------------------------------------------------------------
 # temporaries a SIGKILL leaves
 
-#: Runs ``hexaload ARGS`` and SIGKILLs itself at the rename that would complete the atomic write
-#: of a file named TARGET from a temporary whose path holds MARKER (``.hexaload.tmp``: the
-#: temporary file; ``.hexaload.staging``: a staged folder's move): the temporary stays, as after
-#: a real kill.
-_KILLER = """
-import os, signal, sys
-from pathlib import Path
-target, marker, args = sys.argv[1], sys.argv[2], sys.argv[3:]
-real = os.replace
-def replace(src, dst, *a, **k):
-    src = Path(src)
-    if Path(dst).name == target and (src.name.endswith(marker) or src.parent.name.endswith(marker) and src.name == target):
-        os.kill(os.getpid(), signal.SIGKILL)
-    return real(src, dst, *a, **k)
-os.replace = replace
-from hexaload.cli.main import main
-sys.exit(main(args))
-"""
-
-
-def _temporaries(root: Path) -> list[Path]:
-    return sorted(p for p in root.rglob("*") if temporary_target(p.name) is not None)
-
-
-def _killed_at(target: str, marker: str, args: list[str], cwd: Path) -> None:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    proc = subprocess.run([sys.executable, "-c", _KILLER, target, marker, *map(str, args)], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=300)  # fmt: skip
-    assert proc.returncode == -signal.SIGKILL, (proc.returncode, proc.stderr)
-
-
 @pytest.mark.parametrize(
     ("case", "target"),
     [
@@ -158,12 +122,12 @@ def test_temporaries_of_a_killed_writer_are_removed_by_the_next_one(case, target
         "sample": ["sample", "--n", "4", "--seed", "1", "--out", tmp_path / "out" / "train.csv", "-q"],
         "tolerance": ["tolerance", "--design", "baseline", "--n", "2", "--out", tmp_path / "out", "-q"],
     }[case]
-    _killed_at(target, ".hexaload.staging" if case == "tolerance" else ".hexaload.tmp", args, tmp_path)
-    left = _temporaries(tmp_path)
+    killed_at_write(target, ".hexaload.staging" if case == "tolerance" else ".hexaload.tmp", args, cwd=tmp_path)
+    left = temporaries(tmp_path)
     assert left and all(temporary_target(p.name) == (target if case != "tolerance" else "out") for p in left), left
     res = cli(*args)  # the same command again: it takes the same output's lock
     assert res.code == 0, res.err
-    assert _temporaries(tmp_path) == []
+    assert temporaries(tmp_path) == []
     assert not any(p.name.endswith(".lock") for p in tmp_path.rglob(".*"))
 
 

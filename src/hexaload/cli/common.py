@@ -24,8 +24,8 @@ from hexaload.io.jsonio import dumps
 from hexaload.model.design import Rig
 from hexaload.validation import ParameterError
 
-__all__ = ["COMMAND_FLAGS", "EXIT_NO_FEASIBLE", "PARAMETER_FLAGS", "cli_message", "command_flags", "echo_json", "guard_output", "load_rig", "open_scheduler", "parse_float_list",
-           "release_outputs", "write_report_html"]
+__all__ = ["COMMAND_FLAGS", "EXIT_NO_FEASIBLE", "PARAMETER_FLAGS", "cli_message", "command_flags", "echo_json",
+           "guard_output", "load_rig", "open_scheduler", "parse_float_list", "release_outputs", "write_report_html"]
 
 #: Exit code of ``design`` and ``select --study`` when no design meets every constraint (the
 #: others: 0 done, 1 a task failed, 2 bad input, 3 an internal error, 130/143 interrupted).

@@ -36,7 +36,9 @@ TEMP_SUFFIX = ".hexaload.tmp"
 #: Suffix of the staging folder of :func:`staged_dir`.
 STAGING_SUFFIX = ".hexaload.staging"
 # tempfile's random part: 8 characters of a-z, 0-9 and "_"
-_TEMPORARY = re.compile(r"^\.(?P<target>.+)\.[a-z0-9_]{8}(?:" + re.escape(TEMP_SUFFIX) + "|" + re.escape(STAGING_SUFFIX) + r")$")
+_TEMPORARY = re.compile(
+    r"^\.(?P<target>.+)\.[a-z0-9_]{8}(?:" + re.escape(TEMP_SUFFIX) + "|" + re.escape(STAGING_SUFFIX) + r")$"
+)
 
 
 def temporary_target(name: str) -> str | None:
