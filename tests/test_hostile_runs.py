@@ -149,6 +149,9 @@ def test_only_our_stale_temporaries_are_removed(tmp_path):
     nested = out / "deep" / "er"
     nested.mkdir(parents=True)
     (nested / ".f.npz.abcdefgh.hexaload.tmp").write_text("x", encoding="utf-8")
+    hidden = out / ".git"  # a hidden folder of a folder given as an output is not entered
+    hidden.mkdir()
+    (hidden / ".f.npz.abcdefgh.hexaload.tmp").write_text("x", encoding="utf-8")
     with staged_dir(tmp_path / "other") as stage:  # a staging folder of another output beside
         other_stage = stage.name
     (tmp_path / other_stage).mkdir()  # as a SIGKILL during the block leaves it
@@ -157,7 +160,7 @@ def test_only_our_stale_temporaries_are_removed(tmp_path):
     removed = remove_stale_temporaries(out, folder=True)
     assert sorted(p.name for p in removed) == sorted(
         [kept_name, ".f.npz.abcdefgh.hexaload.tmp", ".run.abcdefgh.hexaload.staging"])
-    assert all(p.exists() for p in foreign)
+    assert all(p.exists() for p in foreign) and (hidden / ".f.npz.abcdefgh.hexaload.tmp").exists()
     assert (sub / ".x.csv.abcdefgh.hexaload.tmp").exists() and (out / ".sub.run.json.abcdefgh.hexaload.tmp").exists()
     assert (tmp_path / other_stage).exists() and (tmp_path / ".runx.abcdefgh.hexaload.tmp").exists()
 

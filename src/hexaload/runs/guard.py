@@ -190,7 +190,8 @@ def remove_stale_temporaries(out: str | Path, *, folder: bool, outputs: Iterable
       unless such a file is an output with a lock file of its own;
     * inside a folder ``out``, at any depth: every temporary, except those of an output inside
       it that has a lock file of its own (``.<name>.lock``, held or left by a killed writer: it is
-      that output's writer that removes them) and everything below such an output.
+      that output's writer that removes them) and everything below such an output; hidden
+      folders (``.git``) and symbolic links to folders are not entered.
 
     Returns
     -------
@@ -225,7 +226,9 @@ def remove_stale_temporaries(out: str | Path, *, folder: bool, outputs: Iterable
             target = temporary_target(name)
             if target is not None and not _claimed(target, locked) and _remove(here / name):
                 removed.append(here / name)
-        dirs[:] = [d for d in dirs if temporary_target(d) is None and not _claimed(d, locked)]
+        # hexaload writes no hidden folders but its staging folders (removed above): a hidden
+        # folder (.git, .venv) of a folder given as an output is not entered
+        dirs[:] = [d for d in dirs if not d.startswith(".") and not _claimed(d, locked)]
     return removed
 
 
