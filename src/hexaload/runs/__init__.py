@@ -10,10 +10,12 @@ Settings (:mod:`~hexaload.runs.settings`)
     difference.
 Finished steps (:mod:`~hexaload.runs.steps`)
     :func:`write_step`, :func:`read_step`, :class:`StepLog` — one record per finished run,
-    round or stage, reused when its settings match.
+    round or stage, reused when its settings match; :func:`run_stages` — the stage runner of
+    the studies made of stages (``reproduce``, ``design``).
 One writer per output (:mod:`~hexaload.runs.guard`, :mod:`~hexaload.runs.lock`)
     :func:`output_guard`, :class:`OutputGuard` — lock, inputs never outputs, shape and run-folder
-    checks before any work; :class:`OutputLock`, :func:`output_lock`.
+    checks before any work, a killed writer's temporaries removed
+    (:func:`remove_stale_temporaries`); :class:`OutputLock`, :func:`output_lock`.
 NSGA-II run folders (:mod:`~hexaload.runs.nsga2`, :mod:`~hexaload.runs.checkpoint`, :mod:`~hexaload.runs.fronts`)
     :func:`run_nsga2`, :class:`RunRecorder` — the in-memory algorithm of
     :mod:`hexaload.optimisation.nsga2` with a per-generation recorder; :func:`prepare_nsga2`,
@@ -32,11 +34,11 @@ See ``docs/architecture.md``.
 """
 
 from hexaload._lazy import lazy_attributes
-from hexaload.runs.guard import OutputGuard, output_guard
+from hexaload.runs.guard import OutputGuard, output_guard, remove_stale_temporaries
 from hexaload.runs.lock import OutputLock, output_lock
 from hexaload.runs.metadata import package_versions, read_run_info, sidecar_path, write_run_info, write_sidecar_info
 from hexaload.runs.settings import check_same_settings, differences, normalise, problem_fingerprint
-from hexaload.runs.steps import StepLog, read_step, write_step
+from hexaload.runs.steps import StepLog, read_step, run_stages, write_step
 
 # The NSGA-II and sampling run folders import the optimisation layer (pymoo) and the surrogate
 # layer; they are loaded on first use, so that a command, or a worker's task, that needs one of
@@ -84,8 +86,10 @@ __all__ = [
     "read_run_info",
     "read_step",
     "record_nsga2",
+    "remove_stale_temporaries",
     "run_nsga2",
     "run_scheme",
+    "run_stages",
     "sample_designs",
     "sidecar_path",
     "write_run_info",

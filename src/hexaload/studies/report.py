@@ -497,7 +497,7 @@ def _reproduce_sections(run_dir: Path) -> list[Section]:
     status = _json(run_dir / "stages.json").get("stages", {})
     sections = []
     for name in STAGE_FOLDERS:  # the stages of reproduce.STAGES, in their order
-        folder_name, default_title = STAGE_FOLDERS.get(name, (name, name))
+        folder_name, default_title = STAGE_FOLDERS[name]
         folder = run_dir / folder_name
         summary = run_dir / f"{name}.summary.md"
         done = bool(status.get(name, {}).get("done"))
