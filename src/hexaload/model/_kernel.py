@@ -7,7 +7,7 @@ its independent references. Everything here is single-threaded and evaluates one
 time, so a design's results never depend on the other designs of a batch.
 
 Per-design inputs are packed by :func:`pack_mechanism`: joints ``A`` and ``B`` of shape
-``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _CASES`` of ``P`` (n, 71).
+``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _EIR`` of ``P`` (n, 85).
 The arithmetic of the leg vectors and of the cheap tests follows the former numpy search
 operation for operation, so that its decisions (and hence the WSI) are reproduced bit for bit.
 
@@ -82,7 +82,28 @@ _MASS = 32  # 1.0 when any mass is set
 _SENSE = 33  # test_force_sense: 0 push, 1 pull, 2 both
 _NCASE = 34  # load cases of the weight searched (1, or 6 on the sector with loads off the symmetry)
 _CASES = 35  # case k: gravity (3) and moving centre of mass (3) at _CASES + 6 k
-_NP = _CASES + 36
+_HYD = 71  # 1.0 for leg_model = "hydraulic"
+_E = 72  # Young's modulus, N/mm^2
+_CJ = 73  # compliance of both joints in series, mm/N (0: rigid)
+_BETA = 74  # oil bulk modulus, N/mm^2
+_V0 = 75  # dead volume per chamber, mm^3
+_STROKE = 76  # stroke, mm
+_L0 = 77  # l_min, mm (exact; _LMIN holds it with the tolerance of the length test)
+_AB = 78  # barrel wall, rod, piston and annulus areas, mm^2
+_AR = 79
+_AP = 80
+_AA = 81
+_SERIES = 82  # loading rod and load cell compliance in series, mm/N
+_EIB = 83  # bending rigidities of barrel and rod, N mm^2 (both > 0: buckling is computed)
+_EIR = 84
+_NCHEB = 16  # Chebyshev nodes of the table that ranks the legs' P_cr (built per design)
+_NCAND = 16  # (pose, leg) candidates of the least buckling margin refined by the exact root
+_NP = 85
+
+#: Columns of the float output of :func:`indices_batch` beyond the SPEC §5a and §11.1-11.2 ones:
+#: min axial stiffness at Q (kN/um) and min buckling margin.
+_OUT_AXIAL = 9
+_OUT_MARGIN = 10
 #: The symmetry group of the joint layout (SPEC §1): rotations by -120 k deg about e_z, and those
 #: followed by the mirror y -> -y. The configuration at azimuth +/-phi + 120 k is the one at phi
 #: moved by such a map, so the weight of a load (g, c_m) there acts as the weight of the load
@@ -100,11 +121,13 @@ _NOHOME = 7  # LIMIT_NAMES index of "no_home_pose"
 _BARREL = 8  # LIMIT_NAMES index of "barrel_too_long"
 _NESTING = 9  # LIMIT_NAMES index of "diameters_not_nested"
 _SENSES = {"push": 0.0, "pull": 1.0, "both": 2.0}
+_ONES6 = np.ones(6)
+_NAN6 = np.full(6, np.nan)
 
 #: Columns of the float output of :func:`indices_batch`: WSI (rad), GSI (kN/um), GLI, peak leg
 #: force (N), min LSI (kN/um), min inverse condition, min leg clearance (mm), peak push and
-#: peak pull force (N).
-N_FLOAT_OUT = 9
+#: peak pull force (N), min axial stiffness at Q (kN/um), min buckling margin.
+N_FLOAT_OUT = 11
 #: Columns of the integer output: limit code, index of the limit azimuth, limit leg, limit
 #: body pair (-1 when the limit is not ``leg_interference``).
 N_INT_OUT = 4
@@ -133,7 +156,7 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     -------
     A, B : ndarray, shape (n, 6, 3)
         Platform joints (moving frame) and base joints.
-    P : ndarray, shape (n, 71)
+    P : ndarray, shape (n, 85)
         Per-design scalars (see the module constants). One load case (``_NCASE``): the caller
         sets 6 for a design searched on the sector whose loads break the symmetry.
     """
@@ -178,6 +201,28 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     for k, T in enumerate(_SYMMETRY_MAPS):
         P[:, _CASES + 6 * k : _CASES + 6 * k + 3] = g @ T.T
         P[:, _CASES + 6 * k + 3 : _CASES + 6 * k + 6] = c @ T.T
+    # stiffness as the specimen sees it and buckling (SPEC §11.3-11.4)
+    from hexaload.model.legs import leg_sections, series_compliance
+
+    sec = {k: flat(v) for k, v in leg_sections(mech).items()}
+    P[:, _HYD] = 1.0 if mech.leg_model == "hydraulic" else 0.0
+    P[:, _E] = flat(mech.rig_value("youngs_modulus"))
+    joints = np.zeros(L.size)
+    for name in ("u_joint_stiffness", "s_joint_stiffness"):
+        k_ = flat(mech.rig_value(name)) * _N_PER_MM_PER_KN_PER_UM
+        joints += np.where(k_ > 0, 1.0 / np.where(k_ > 0, k_, 1.0), 0.0)
+    P[:, _CJ] = joints
+    P[:, _BETA] = flat(mech.rig_value("oil_bulk_modulus"))
+    P[:, _V0] = flat(mech.rig_value("dead_volume"))
+    P[:, _STROKE] = flat(mech.designs[..., 4])
+    P[:, _L0] = flat(mech.l_min)
+    P[:, _AB] = sec["A_b"]
+    P[:, _AR] = sec["A_r"]
+    P[:, _AP] = sec["A_p"]
+    P[:, _AA] = sec["A_a"]
+    P[:, _SERIES] = flat(series_compliance(mech))
+    P[:, _EIB] = sec["EI_b"]
+    P[:, _EIR] = sec["EI_r"]
     A = np.ascontiguousarray(np.reshape(mech.platform_joints, (-1, 6, 3)), dtype=float)
     B = np.ascontiguousarray(np.reshape(mech.base_joints, (-1, 6, 3)), dtype=float)
     return A, B, P
@@ -264,14 +309,170 @@ def _cheap(P, V, length, nvec):
 
 
 @_jit
+def _leg_k(P, li):
+    """Axial stiffness of a leg of length ``li`` under the rig's leg model, N/mm (SPEC §11.3)."""
+    if not (P[_HYD] > 0.0):
+        return P[_EA] / li
+    c = P[_C]
+    E = P[_E]
+    x = li - P[_L0]
+    Ap = P[_AP]
+    Aa = P[_AA]
+    koil = P[_BETA] * (Ap * Ap / (Ap * x + P[_V0]) + Aa * Aa / (Aa * (P[_STROKE] - x) + P[_V0]))
+    return 1.0 / (c / (E * P[_AB]) + (li - c) / (E * P[_AR]) + 1.0 / koil + P[_CJ])
+
+
+@_jit
 def _lsi(P, V, length, nvec):
-    """LSI = sum_i (EA / l_i) (s_i . n)^2 in kN/um."""
-    ea = P[_EA]
+    """LSI = sum_i k_i (s_i . n)^2 in kN/um (k_i of the rig's leg model)."""
     total = 0.0
     for i in range(6):
         c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
-        total += ea / length[i] * c * c
+        total += _leg_k(P, length[i]) * c * c
     return total / _N_PER_MM_PER_KN_PER_UM
+
+
+@_jit
+def _buckling_g(lam, alpha, beta, isb, isr):
+    """The pole-free buckling function of SPEC §11.4 divided by lam = sqrt(P)."""
+    return math.sin(alpha * lam) * math.cos(beta * lam) * isr + math.sin(beta * lam) * math.cos(alpha * lam) * isb
+
+
+@_jit
+def _critical_load(EIb, EIr, c, b):
+    """Euler load of a pinned-pinned stepped column (barrel c, EIb; rod b, EIr), N.
+
+    The smallest root of the pole-free form in lam = sqrt(P), which lies in
+    ``[pi sqrt(EI_min) / l, pi sqrt(EI_max) / l]``: scanned there in steps of an eighth of the
+    half-period ``pi / (alpha + beta)`` of its fastest term to the first sign change, then
+    refined by the Illinois variant of regula falsi. A uniform column gives pi^2 EI / l^2.
+    """
+    l_ = c + b
+    if EIb == EIr:
+        return math.pi * math.pi * EIb / (l_ * l_)
+    sb = math.sqrt(EIb)
+    sr = math.sqrt(EIr)
+    alpha = c / sb
+    beta = b / sr
+    isb = 1.0 / sb
+    isr = 1.0 / sr
+    lam = math.pi * min(sb, sr) / l_ * (1.0 - 1e-9)
+    top = math.pi * max(sb, sr) / l_ * (1.0 + 1e-9)
+    h = math.pi / (8.0 * (alpha + beta))
+    a = lam
+    fa = _buckling_g(a, alpha, beta, isb, isr)
+    bb = top
+    fb = _buckling_g(top, alpha, beta, isb, isr)
+    while lam < top:
+        nxt = min(lam + h, top)
+        fn = _buckling_g(nxt, alpha, beta, isb, isr)
+        if fn <= 0.0:
+            bb = nxt
+            fb = fn
+            break
+        lam = nxt
+        a = lam
+        fa = fn
+    if fb == 0.0:
+        return bb * bb
+    side = 0
+    x = bb
+    for _ in range(200):
+        x_new = (a * fb - bb * fa) / (fb - fa)
+        fx = _buckling_g(x_new, alpha, beta, isb, isr)
+        done = abs(x_new - x) <= 1e-15 * x_new
+        x = x_new
+        if fx == 0.0 or done:
+            break
+        if fx > 0.0:
+            a = x
+            fa = fx
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        else:
+            bb = x
+            fb = fx
+            if side == -1:
+                fa *= 0.5
+            side = -1
+    return x * x
+
+
+@_jit
+def _buckling_table(P, nodes, values):
+    """The table that ranks the legs' critical loads: ``1 / sqrt(P_cr)`` (proportional to an
+    effective length) at the Chebyshev points in ``u = log(l - c)`` of the design's leg-length
+    interval (``nodes`` out: u; ``values`` out, N^-1/2). Returns the interval ``(lo, hi)`` in
+    ``l``, or ``(0, 0)`` when the leg sizes are not set. The interval runs from halfway between
+    the barrel's length and l_min to 5 % of the stroke beyond l_max. ``P_cr`` rises steeply as
+    the rod part shortens (the barrel takes over), hence the logarithm; the table is within
+    about 1e-3 of the root (measured 2e-3 at worst, with a barrel of 0.98 l_min) and only ranks
+    the candidates, whose margins :func:`_refined_margin` then takes from the exact root."""
+    if not (P[_EIB] > 0.0 and P[_EIR] > 0.0):
+        return 0.0, 0.0
+    c = P[_C]
+    lo = 0.5 * (c + P[_L0])
+    hi = P[_L0] + 1.05 * P[_STROKE]
+    ul = math.log(lo - c)
+    uh = math.log(hi - c)
+    n = nodes.size
+    for j in range(n):
+        u = 0.5 * (ul + uh) + 0.5 * (uh - ul) * math.cos(math.pi * j / (n - 1))
+        nodes[j] = u
+        values[j] = 1.0 / math.sqrt(_critical_load(P[_EIB], P[_EIR], c, math.exp(u)))
+    return lo, hi
+
+
+@_jit
+def _critical_at(P, li, lo, hi, nodes, values):
+    """The table's ``P_cr`` of a leg of length ``li`` (clamped to the table's interval):
+    barycentric interpolation of ``1 / sqrt(P_cr)`` in ``log(l - c)`` (Chebyshev points of the
+    second kind, weights (-1)^j halved at the ends)."""
+    x = math.log(min(max(li, lo), hi) - P[_C])
+    n = nodes.size
+    num = 0.0
+    den = 0.0
+    for j in range(n):
+        d = x - nodes[j]
+        if d == 0.0:
+            return 1.0 / (values[j] * values[j])
+        w = (1.0 if j % 2 == 0 else -1.0) / d
+        if j == 0 or j == n - 1:
+            w *= 0.5
+        num += w * values[j]
+        den += w
+    q = num / den
+    return 1.0 / (q * q)
+
+
+@_jit
+def _push_candidate(cand, m, li, F):
+    """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
+    leg length, leg force; unused rows hold inf)."""
+    worst = 0
+    for k in range(1, cand.shape[0]):
+        if cand[k, 0] > cand[worst, 0]:
+            worst = k
+    if m < cand[worst, 0]:
+        cand[worst, 0] = m
+        cand[worst, 1] = li
+        cand[worst, 2] = F
+
+
+@_jit
+def _refined_margin(P, cand):
+    """The least buckling margin of the candidates by the exact root (NaN without any)."""
+    best = math.inf
+    for k in range(cand.shape[0]):
+        if not (cand[k, 0] < math.inf):
+            continue
+        if not (cand[k, 2] < math.inf):  # a pose whose Jacobian cannot be inverted
+            best = 0.0
+            continue
+        li = cand[k, 1]
+        best = min(best, _critical_load(P[_EIB], P[_EIR], P[_C], li - P[_C]) / cand[k, 2])
+    return best if best < math.inf else math.nan
 
 
 @_jit
@@ -576,18 +777,36 @@ def _batch_alloc(m):
         np.empty(m),  # max(0, max F_i) out: the largest push
         np.empty(m),  # max(0, max -F_i) out: the largest pull
         np.zeros(1, dtype=np.int64),  # load cases held in y2
+        np.ones((6, m)),  # leg axial stiffnesses k_i, N/mm
+        np.full((6, m), np.nan),  # P_cr of each leg, N (NaN: leg sizes not set)
+        np.empty(m),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
+        np.empty(m),  # out: min P_cr,i / F_i over the compressed legs by the table (inf: none)
+        np.empty((6, m)),  # leg lengths, mm
+        np.empty(m),  # out: that leg's length
+        np.empty(m),  # out: and its force
     )
 
 
 @_jit
-def _batch_put(work, k, Jn, nvec, wg, r, ncase):
-    """Put matrix ``Jn``, the force direction ``n`` and the weight wrenches ``wg`` of ``ncase``
-    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) into slot ``k`` of a batch
-    (every slot of a batch holds the same number of cases)."""
+def _batch_lengths(work, k, length):
+    """The leg lengths of slot ``k`` (for the buckling candidates)."""
+    for i in range(6):
+        work[15][i, k] = length[i]
+
+
+@_jit
+def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk, pcr):
+    """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
+    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are), the legs' stiffnesses
+    ``legk`` and critical loads ``pcr`` into slot ``k`` of a batch (every slot of a batch holds
+    the same number of cases)."""
     W = work[0]
     y = work[1]
     y2 = work[6]
     work[10][0] = ncase
+    for i in range(6):
+        work[11][i, k] = legk[i]
+        work[12][i, k] = pcr[i]
     for i in range(6):
         for j in range(6):
             W[i, j, k] = Jn[i, j]
@@ -731,6 +950,13 @@ def _batch_svd(work, nb, spare, f, sense):
     fpush = work[8]
     fpull = work[9]
     ncase = work[10][0]
+    legk = work[11]
+    pcr = work[12]
+    comp = work[13]
+    marg = work[14]
+    marg_l = work[16]
+    marg_f = work[17]
+    lens = work[15]
     if nb == 0:
         return
     if nb == 1:
@@ -772,16 +998,24 @@ def _batch_svd(work, nb, spare, f, sense):
             fabs[k] = math.inf
             fpush[k] = math.inf
             fpull[k] = math.inf
+            comp[k] = math.inf
+            marg[k] = math.inf
             continue
         fn = 0.0
         fa = 0.0
         fp = 0.0
         fq = 0.0
+        cn = 0.0
+        mg = math.inf
+        mg_l = 0.0
+        mg_f = 0.0
         for i in range(6):
             fi = 0.0
             for j in range(6):
                 fi += W[i, j, k] * (y[j, k] / nrm[j, k])
             fn = max(fn, abs(fi))
+            cn += fi * fi / legk[i, k]
+            pc = pcr[i, k]
             for u in range(max(ncase, 1)):
                 gi = 0.0
                 if ncase > 0:
@@ -792,11 +1026,23 @@ def _batch_svd(work, nb, spare, f, sense):
                     fa = max(fa, abs(F))
                     fp = max(fp, F)
                     fq = max(fq, -F)
+                    if F > 0.0 and pc == pc and pc / F < mg:
+                        mg = pc / F
+                        mg_l = lens[i, k]
+                        mg_f = F
                 if sense != 0.0:
                     F = -f * fi - gi
                     fa = max(fa, abs(F))
                     fp = max(fp, F)
                     fq = max(fq, -F)
+                    if F > 0.0 and pc == pc and pc / F < mg:
+                        mg = pc / F
+                        mg_l = lens[i, k]
+                        mg_f = F
+        comp[k] = cn
+        marg[k] = mg
+        marg_l[k] = mg_l
+        marg_f[k] = mg_f
         fmax[k] = fn
         fabs[k] = fa
         fpush[k] = fp
@@ -807,7 +1053,8 @@ def _batch_svd(work, nb, spare, f, sense):
 def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
     weight wrenches of the load cases (6, 6), body segments (13, 7) and hull factors (a 14th
-    row), zero wrenches (6, 6)."""
+    row), zero wrenches (6, 6), the pose's leg stiffnesses and critical loads (6 each), ones and
+    NaNs (6 each), and the design's P_cr table (nodes, values)."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -820,6 +1067,12 @@ def _scalar_work():
         np.empty((6, 6)),
         np.empty((14, 7)),
         np.zeros((6, 6)),
+        np.empty(6),  # leg stiffnesses of the pose
+        np.empty(6),  # P_cr of the pose's legs
+        np.ones(6),
+        np.full(6, np.nan),
+        np.empty(_NCHEB),  # the design's P_cr table: nodes
+        np.empty(_NCHEB),  # and values
     )
 
 
@@ -839,7 +1092,7 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
         return False
     if hi < thr:
         return True
-    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0)
+    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, _ONES6, _NAN6)
     _batch_svd(batch1, 1, batch1, 1.0, 0.0)
     return not (batch1[4][0] >= thr)
 
@@ -907,9 +1160,26 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 
 
 @_jit
+def _leg_props(P, length, legk, pcr, lo, hi, nodes, values):
+    """The legs' stiffnesses (N/mm) and critical loads (N; NaN without leg sizes) at a pose."""
+    sized = hi > lo
+    for i in range(6):
+        legk[i] = _leg_k(P, length[i])
+        pcr[i] = _critical_at(P, length[i], lo, hi, nodes, values) if sized else math.nan
+
+
+@_jit
 def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, outf, outi):
     nphi = cphi.size
-    V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = sw
+    V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = (
+        sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[8], sw[9], sw[10]
+    )
+    legk, pcr, nodes, values = sw[11], sw[12], sw[15], sw[16]
+    comp_b = batch[13]
+    marg_b = batch[14]
+    marg_lb = batch[16]
+    marg_fb = batch[17]
+    series = P[_SERIES]
     rho_b = batch[4]
     fmax_b = batch[5]
     fabs_b = batch[7]
@@ -937,6 +1207,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     psi_max = P[_PSIMAX]
     thr = P[_THR]
     K = _scan_length(psi_max, step)
+    t_lo, t_hi = _buckling_table(P, nodes, values)
+    cand = np.full((_NCAND, 3), math.inf)  # buckling candidates of the GLI pose set
 
     # ---- ring scan: ring by ring, up to the first ring that holds an infeasible pose ----------
     ray_code = np.full(nphi, -1, dtype=np.int64)
@@ -948,6 +1220,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     ring_lsi = np.full(K, math.inf)
     ring_rho = np.full(K, math.inf)
     ring_clear = np.full(K, math.inf)
+    ring_comp = np.zeros(K)  # the largest compliance along n at Q (mm/N)
     slot = np.empty(nphi, dtype=np.int64)
     slot_lsi = np.empty(nphi)
     slot_clear = np.empty(nphi)
@@ -979,7 +1252,9 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             clear_run = min(clear_run, cl)
             if _normalised_jacobian(P, V, RA, length, Jn):
                 _gravity(P, V, RA, length, Rm, wg)
-                _batch_put(batch, nb, Jn, nvec, wg, r, ncase)
+                _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
+                _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
+                _batch_lengths(batch, nb, length)
                 slot[nb] = j
                 slot_lsi[nb] = _lsi(P, V, length, nvec)
                 slot_clear[nb] = cl
@@ -1016,6 +1291,11 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 ring_lsi[kr] = min(ring_lsi[kr], slot_lsi[m])
                 ring_rho[kr] = min(ring_rho[kr], rho_b[m])
                 ring_clear[kr] = min(ring_clear[kr], slot_clear[m])
+                ring_comp[kr] = max(ring_comp[kr], comp_b[m] + series)
+        if not any_bad:  # every pose of the ring is in the GLI pose set
+            for m in range(nb):
+                if marg_b[m] < math.inf:
+                    _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m])
         if kr == 0 and any_bad:
             for j in range(1, nphi):
                 ray_code[j] = ray_code[0]
@@ -1099,6 +1379,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     lsi_min = math.inf
     rho_min = math.inf
     clear_min = math.inf
+    comp_max = 0.0
     for kr in range(min(k_bad, K)):
         if _scan_angle(kr, step, psi_max) < wsi:
             fmax_set = max(fmax_set, ring_fmax[kr])
@@ -1108,6 +1389,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             lsi_min = min(lsi_min, ring_lsi[kr])
             rho_min = min(rho_min, ring_rho[kr])
             clear_min = min(clear_min, ring_clear[kr])
+            comp_max = max(comp_max, ring_comp[kr])
     c = math.cos(wsi)
     s = math.sin(wsi)
     n_eval = 1 if wsi == 0.0 else nphi
@@ -1119,7 +1401,9 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         clear_min = min(clear_min, cl)
         if _normalised_jacobian(P, V, RA, length, Jn):
             _gravity(P, V, RA, length, Rm, wg)
-            _batch_put(batch, nb, Jn, nvec, wg, r, ncase)
+            _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
+            _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
+            _batch_lengths(batch, nb, length)
             nb += 1
         else:
             fmax_set = math.inf
@@ -1127,6 +1411,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             push_set = math.inf
             pull_set = math.inf
             rho_min = 0.0
+            comp_max = math.inf
+            _push_candidate(cand, 0.0, 0.0, math.inf)  # a singular pose: no margin
     _batch_svd(batch, nb, batch1, f, sense)
     for m in range(nb):
         fmax_set = max(fmax_set, fmax_b[m])
@@ -1134,6 +1420,9 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         push_set = max(push_set, fpush_b[m])
         pull_set = max(pull_set, fpull_b[m])
         rho_min = min(rho_min, rho_b[m])
+        comp_max = max(comp_max, comp_b[m] + series)
+        if marg_b[m] < math.inf:
+            _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m])
     outf[2] = 1.0 / fmax_set  # 0 where a Jacobian cannot be inverted
     if wsi == 0.0:
         return  # SPEC §5a: the further indices are NaN without a cap
@@ -1143,6 +1432,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     outf[6] = clear_min
     outf[7] = push_set
     outf[8] = pull_set
+    outf[_OUT_AXIAL] = 1.0 / comp_max / _N_PER_MM_PER_KN_PER_UM
+    outf[_OUT_MARGIN] = _refined_margin(P, cand) if t_hi > t_lo else math.nan
 
 
 @_jit
@@ -1246,7 +1537,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0)
+                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, sw[13], sw[14])
                     _batch_svd(batch1, 1, batch1, 1.0, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
@@ -1261,8 +1552,10 @@ def inverse_condition_batch(Jn):
     work = _batch_alloc(max(n, 1))
     nvec = np.zeros(3)
     zero = np.zeros((6, 6))
+    ones = np.ones(6)
+    nans = np.full(6, np.nan)
     for k in range(n):
-        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0)
+        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0, ones, nans)
     _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0)
     return work[4][:n].copy()
 

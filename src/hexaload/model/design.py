@@ -113,6 +113,12 @@ _RIG_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "barrel_com": (0.0, 10_000.0, "mm", False),
     "rod_mass": (0.0, 1e5, "kg", False),
     "rod_com": (0.0, 10_000.0, "mm", False),
+    "youngs_modulus": (0.0, 1e7, "N/mm²", True),
+    "u_joint_stiffness": (0.0, 1e6, "kN/µm", False),
+    "s_joint_stiffness": (0.0, 1e6, "kN/µm", False),
+    "oil_bulk_modulus": (0.0, 1e6, "N/mm²", True),
+    "dead_volume": (0.0, 1e12, "mm³", True),
+    "load_cell_stiffness": (0.0, 1e6, "kN/µm", False),
 }
 assert tuple(_RIG_RANGES) == RIG_PARAMETER_NAMES
 assert all(_RIG_RANGES[k][2] == RIG_PARAMETER_UNITS[k] for k in RIG_PARAMETER_NAMES)
@@ -145,6 +151,13 @@ _PHYSICAL_DEFAULTS: dict[str, Any] = {
     "rod_mass": 0.0,
     "rod_com": None,
     "test_force_sense": "push",
+    "leg_model": "rigidity",
+    "youngs_modulus": 2.1e5,
+    "u_joint_stiffness": 0.0,
+    "s_joint_stiffness": 0.0,
+    "oil_bulk_modulus": 1400.0,
+    "dead_volume": 2e5,
+    "load_cell_stiffness": 0.0,
     "joints": None,
     "leg_offsets": (0.0,) * 6,
 }
@@ -272,6 +285,20 @@ class Rig(StrictTypes, _Frozen):
     test_force_sense : {"push", "pull", "both"}
         The test force pushes the specimen along n (SPEC §3), pulls it, or both (the worse of
         the two per index).
+    leg_model : {"rigidity", "hydraulic"}
+        Leg axial stiffness (SPEC §11.3): ``leg_rigidity / l_i`` (the paper's), or barrel, rod,
+        the closed oil column of a double-acting cylinder at the piston's position and both
+        joints in series (needs the barrel, bore and rod diameters).
+    youngs_modulus : float
+        E of barrels, rods and the loading rod, N/mm² (SPEC §11.3, §11.4).
+    u_joint_stiffness, s_joint_stiffness : float
+        Axial stiffness of the base and platform joints, kN/µm; 0 = rigid.
+    oil_bulk_modulus : float
+        β of the oil, N/mm².
+    dead_volume : float
+        Oil volume per chamber beyond the swept one (hoses, valve block), mm³; > 0.
+    load_cell_stiffness : float
+        Axial stiffness of the load cell in series with the loading rod, kN/µm; 0 = rigid.
     joints : Joints or None
         Measured joint centres (SPEC §12); None: the layout of SPEC §1.
     leg_offsets : tuple of 6 float
@@ -306,6 +333,13 @@ class Rig(StrictTypes, _Frozen):
     rod_mass: float = _physical("rod_mass")
     rod_com: float | None = _physical("rod_com")
     test_force_sense: Literal["push", "pull", "both"] = _physical("test_force_sense")
+    leg_model: Literal["rigidity", "hydraulic"] = _physical("leg_model")
+    youngs_modulus: float = _physical("youngs_modulus")
+    u_joint_stiffness: float = _physical("u_joint_stiffness")
+    s_joint_stiffness: float = _physical("s_joint_stiffness")
+    oil_bulk_modulus: float = _physical("oil_bulk_modulus")
+    dead_volume: float = _physical("dead_volume")
+    load_cell_stiffness: float = _physical("load_cell_stiffness")
     joints: Joints | None = _physical("joints")
     leg_offsets: tuple[float, float, float, float, float, float] = _physical("leg_offsets")
 
@@ -346,6 +380,13 @@ class Rig(StrictTypes, _Frozen):
             raise ValueError(f"loading_side must be 'outboard' or 'inboard', got {value!r}")
         return value
 
+    @field_validator("leg_model", mode="before")
+    @classmethod
+    def _check_leg_model(cls, value: Any) -> str:
+        if value not in ("rigidity", "hydraulic"):
+            raise ValueError(f"leg_model must be 'rigidity' or 'hydraulic', got {value!r}")
+        return value
+
     @field_validator("test_force_sense", mode="before")
     @classmethod
     def _check_sense(cls, value: Any) -> str:
@@ -358,6 +399,13 @@ class Rig(StrictTypes, _Frozen):
         problem = leg_size_problem(self.barrel_diameter, self.bore_diameter, self.rod_diameter)
         if problem:
             raise ValueError(problem)
+        if self.leg_model == "hydraulic":
+            missing = [k for k in ("barrel_diameter", "bore_diameter", "rod_diameter") if not getattr(self, k) > 0]
+            if missing:
+                raise ValueError(
+                    f"leg_model 'hydraulic' needs {', '.join(missing)} > 0 mm (the barrel, bore and rod sections), "
+                    f"got {', '.join(plain(getattr(self, k)) for k in missing)}"
+                )
         return self
 
     # -- numeric parameters -----------------------------------------------------------------

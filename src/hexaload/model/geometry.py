@@ -109,6 +109,9 @@ class Mechanism:
         mm from B_i along the leg / from A_i back along the leg (defaults resolved).
     force_sense : str
         ``test_force_sense`` of the rig (``"push"``, ``"pull"`` or ``"both"``), one for the batch.
+    leg_model : str
+        ``leg_model`` of the rig (``"rigidity"`` or ``"hydraulic"``, SPEC §11.3), one for the
+        batch; its parameters are in :attr:`rig_values` (:meth:`rig_value`).
     designs : ndarray, shape (..., 5)
         The design vectors (SPEC units).
     rig : Rig
@@ -155,6 +158,7 @@ class Mechanism:
     rod_mass: np.ndarray
     rod_com: np.ndarray
     force_sense: str = "push"
+    leg_model: str = "rigidity"
     symmetric: bool = True
 
     @property
@@ -313,5 +317,6 @@ def mechanism(designs, rig: Rig | None = None, *, rig_arrays=None) -> Mechanism:
         rod_mass=values["rod_mass"],
         rod_com=arr(rod_com),
         force_sense=rig.test_force_sense,
+        leg_model=rig.leg_model,
         symmetric=symmetric,
     )

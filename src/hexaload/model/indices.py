@@ -162,6 +162,12 @@ class Indices:
     limit_pair : ndarray of int
         Body pair (index into :data:`hexaload.model.bodies.PAIRS`) at a ``leg_interference``
         limit, -1 otherwise.
+    min_axial_stiffness_kn_per_um : ndarray
+        Smallest stiffness along n at Q over the GLI pose set, kN/µm (SPEC §11.3); NaN where
+        WSI = 0.
+    min_buckling_margin : ndarray
+        Smallest ``P_cr,i / F_i`` of the compressed legs over the GLI pose set (SPEC §11.4); NaN
+        where WSI = 0, no leg is compressed or the leg sizes are not set.
     """
 
     wsi_deg: np.ndarray
@@ -178,6 +184,8 @@ class Indices:
     peak_push_force_n: np.ndarray
     peak_pull_force_n: np.ndarray
     limit_pair: np.ndarray
+    min_axial_stiffness_kn_per_um: np.ndarray
+    min_buckling_margin: np.ndarray
 
     def limit_names(self) -> np.ndarray:
         """The limits as strings."""
@@ -302,6 +310,8 @@ def compute_indices(
         peak_push_force_n=arr(f[..., 7].copy()),
         peak_pull_force_n=arr(f[..., 8].copy()),
         limit_pair=arr(i[..., 3].astype(int)),
+        min_axial_stiffness_kn_per_um=arr(f[..., 9].copy()),
+        min_buckling_margin=arr(f[..., 10].copy()),
     )
 
 

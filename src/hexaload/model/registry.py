@@ -244,6 +244,45 @@ INDICES: dict[str, IndexSpec] = {
             rel_accuracy=1e-3,
             read=_field("peak_pull_force_n"),
         ),
+        IndexSpec(
+            name="min_axial_stiffness_kn_per_um",
+            unit="kN/µm",
+            label="min axial stiffness (kN/µm)",
+            short_label="min k_n",
+            sense="max",
+            description=(
+                f"Smallest stiffness along n at the specimen joint Q {_GLI_SET}: 1 / ((n, 0)^T K^-1 (n, 0)) with "
+                "K = J^T diag(k) J of the rig's leg model (the platform free to turn), the loading rod and the "
+                "load cell in series (SPEC §11.3). Never above LSI. NaN where WSI = 0."
+            ),
+            accuracy=(
+                "relative error < 1e-5 against the minimum over a 61 x 361 polar grid of the cap, the grid's "
+                "values from K solved directly"
+            ),
+            abs_accuracy=None,
+            rel_accuracy=1e-5,
+            read=_field("min_axial_stiffness_kn_per_um"),
+        ),
+        IndexSpec(
+            name="min_buckling_margin",
+            unit="",
+            label="min buckling margin",
+            short_label="min P_cr/F",
+            sense="max",
+            description=(
+                f"Smallest P_cr,i / F_i of the compressed legs (F_i > 0, with gravity, at the rig's test force "
+                f"and test_force_sense) {_GLI_SET}; each leg a pinned-pinned stepped column, barrel then rod "
+                "(SPEC §11.4). NaN where WSI = 0, where no leg is compressed, or without barrel and rod diameters."
+            ),
+            accuracy=(
+                "relative error < 1e-3 against the minimum over a 61 x 361 polar grid of the cap (as GLI); "
+                "P_cr within 0.5 % of a beam finite-element eigenvalue solution and pi^2 EI / l^2 for a uniform "
+                "column"
+            ),
+            abs_accuracy=None,
+            rel_accuracy=1e-3,
+            read=_field("min_buckling_margin"),
+        ),
     )
 }
 assert tuple(INDICES) == INDEX_NAMES + STUDY_INDEX_NAMES

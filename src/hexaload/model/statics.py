@@ -13,8 +13,12 @@ import numpy as np
 
 from hexaload.model.geometry import Mechanism
 from hexaload.model.kinematics import _pose_ndim, expand, jacobian, leg_vectors, world_platform_joints
+from hexaload.model.legs import critical_loads, hydraulic_stiffnesses, series_compliance
 
 __all__ = [
+    "axial_compliance",
+    "axial_stiffness",
+    "buckling_margins",
     "gravity_wrench",
     "leg_forces",
     "leg_weights",
@@ -72,11 +76,15 @@ def _per_leg(mech: Mechanism, values: np.ndarray, legs: np.ndarray) -> np.ndarra
 
 
 def leg_stiffnesses(mech: Mechanism, lengths) -> np.ndarray:
-    """Axial leg stiffnesses ``k_i = EA / l_i`` in N/mm, shape ``(..., 6)``.
+    """Axial leg stiffnesses in N/mm, shape ``(..., 6)``, under the rig's leg model (SPEC §11.3):
+    ``k_i = EA / l_i`` (``"rigidity"``) or barrel, rod, oil column and joints in series
+    (``"hydraulic"``, :func:`hexaload.model.legs.hydraulic_stiffnesses`).
 
-    ``lengths`` has shape ``D + P + (6,)``; each design uses its own ``EA``.
+    ``lengths`` has shape ``D + P + (6,)``; each design uses its own parameters.
     """
     lengths = np.asarray(lengths, dtype=float)
+    if mech.leg_model == "hydraulic":
+        return hydraulic_stiffnesses(mech, lengths)
     return _per_leg(mech, mech.leg_rigidity, lengths) / lengths
 
 
@@ -99,7 +107,8 @@ def local_stiffness_matrix(K, R) -> np.ndarray:
 
 
 def stiffness_index(mech: Mechanism, p, R) -> np.ndarray:
-    """Local stiffness index LSI = ``K_local[3, 3]`` = ``sum_i k_i (s_i . n)^2`` in kN/um.
+    """Local stiffness index LSI = ``K_local[3, 3]`` = ``sum_i k_i (s_i . n)^2`` in kN/um (``k_i``
+    of the rig's leg model: :func:`leg_stiffnesses`).
 
     Shape ``(...)``; ``n`` is the platform axis ``R[..., :, 2]``.
     """
@@ -107,7 +116,7 @@ def stiffness_index(mech: Mechanism, p, R) -> np.ndarray:
     length = np.linalg.norm(v, axis=-1)
     n = np.asarray(R, dtype=float)[..., None, :, 2]
     c = np.sum(v * n, axis=-1) / length
-    return np.sum(_per_leg(mech, mech.leg_rigidity, length) / length * c * c, axis=-1) / N_PER_MM_PER_KN_PER_UM
+    return np.sum(leg_stiffnesses(mech, length) * c * c, axis=-1) / N_PER_MM_PER_KN_PER_UM
 
 
 def load_index(mech: Mechanism, p, R) -> np.ndarray:
@@ -186,3 +195,39 @@ def static_leg_forces(mech: Mechanism, p, R, force) -> np.ndarray:
     R = np.asarray(R, dtype=float)
     W = rod_wrench(R[..., :, 2], force) - gravity_wrench(mech, p, R)
     return leg_forces(jacobian(mech, p, R), W)
+
+def axial_compliance(mech: Mechanism, p, R) -> np.ndarray:
+    """Compliance along n at the specimen joint Q, mm/N, shape ``D + P`` (SPEC §11.3):
+    ``(n, 0)^T K^-1 (n, 0)`` with ``K = J^T diag(k) J`` of the rig's leg model (the platform free
+    to turn; a force along n at Q has no moment about P), plus the loading rod and the load cell
+    in series (:func:`hexaload.model.legs.series_compliance`).
+
+    This solves with K; the compiled kernel uses the equal form ``sum_i F_i^2 / k_i`` with the
+    unit leg forces ``F = J^-T (n, 0)`` (the strain energy of a unit force).
+    """
+    p = np.asarray(p, dtype=float)
+    R = np.asarray(R, dtype=float)
+    pd = _pose_ndim(mech, p)
+    J = jacobian(mech, p, R)
+    k = leg_stiffnesses(mech, np.linalg.norm(leg_vectors(mech, p, R), axis=-1))
+    K = stiffness_matrix(J, k)
+    n = R[..., :, 2]
+    w = np.concatenate([n, np.zeros_like(n)], axis=-1)
+    cn = np.sum(w * np.linalg.solve(K, w[..., None])[..., 0], axis=-1)
+    return cn + expand(np.asarray(series_compliance(mech)), mech, pd)
+
+
+def axial_stiffness(mech: Mechanism, p, R) -> np.ndarray:
+    """The stiffness the specimen sees along n at Q, kN/um, shape ``D + P`` (SPEC §11.3); never
+    above LSI (``K^-1`` lets the platform turn)."""
+    return 1.0 / axial_compliance(mech, p, R) / N_PER_MM_PER_KN_PER_UM
+
+
+def buckling_margins(mech: Mechanism, p, R, force) -> np.ndarray:
+    """``P_cr,i / F_i`` of each compressed leg (``F_i > 0``, with gravity) under the signed test
+    force ``force`` (see :func:`~hexaload.model.statics.static_leg_forces`), shape
+    ``D + P + (6,)``; inf for a leg in tension, NaN where the leg sizes are not set."""
+    F = static_leg_forces(mech, p, R, force)
+    pcr = critical_loads(mech, np.linalg.norm(leg_vectors(mech, p, R), axis=-1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(F > 0, pcr / F, np.where(np.isnan(pcr), np.nan, np.inf))

@@ -94,6 +94,14 @@ RIG_PARAMETER_NAMES: tuple[str, ...] = (
     "barrel_com",
     "rod_mass",
     "rod_com",
+    # stiffness as the specimen sees it (SPEC §11.3): the hydraulic leg model, the loading rod
+    # and the load cell in series
+    "youngs_modulus",
+    "u_joint_stiffness",
+    "s_joint_stiffness",
+    "oil_bulk_modulus",
+    "dead_volume",
+    "load_cell_stiffness",
 )
 #: The 3-vector rig parameters and their numeric components in :data:`RIG_PARAMETER_NAMES`.
 RIG_VECTOR_PARAMETERS: dict[str, tuple[str, str, str]] = {
@@ -128,6 +136,12 @@ RIG_PARAMETER_UNITS: dict[str, str] = {
     "barrel_com": "mm",
     "rod_mass": "kg",
     "rod_com": "mm",
+    "youngs_modulus": "N/mm²",
+    "u_joint_stiffness": "kN/µm",
+    "s_joint_stiffness": "kN/µm",
+    "oil_bulk_modulus": "N/mm²",
+    "dead_volume": "mm³",
+    "load_cell_stiffness": "kN/µm",
 }
 assert tuple(RIG_PARAMETER_UNITS) == RIG_PARAMETER_NAMES
 
@@ -141,4 +155,6 @@ STUDY_INDEX_NAMES: tuple[str, ...] = (
     "min_leg_clearance_mm",
     "peak_push_force_n",
     "peak_pull_force_n",
+    "min_axial_stiffness_kn_per_um",
+    "min_buckling_margin",
 )
