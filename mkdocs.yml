@@ -6,6 +6,9 @@ docs_dir: docs
 # Relative links only, so that the built site works opened from disk (file://) as well as served.
 use_directory_urls: false
 strict: true
+# `mkdocs serve` rebuilds when a docstring changes (and, through the hook, the README).
+watch:
+  - src
 exclude_docs: |
   hooks/
 

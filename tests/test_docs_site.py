@@ -149,6 +149,23 @@ def test_compute_indices_is_documented_with_its_parameters(site):
         assert word in entry, word
 
 
+def test_api_pages_render_the_rest_markup_of_the_docstrings(site):
+    """Roles become links (or code), reST tables and definition lists become <dl>, ``text::``
+    loses its second colon (docs/hooks/griffe_sphinx_roles.py)."""
+    out, _ = site
+    pages = {p.stem: p.read_text(encoding="utf-8") for p in (out / "api").glob("*.html")}
+    for name, page in pages.items():
+        body = html.unescape(re.sub(r"<[^>]+>", "", page[page.index("<article"):page.index("</article>")]))
+        assert re.search(r":(func|class|mod|data|meth|attr|exc):`", body) is None, name
+    optimisation = pages["optimisation"]
+    # the face's docstring (":class:`MechanismProblem`") links the entry of the class
+    assert re.search(r'<a [^>]*href="#hexaload\.optimisation\.problem\.MechanismProblem"', optimisation)
+    assert optimisation.count("<dl>") >= 2  # "Problems (...)" / its definition; ga.py's table
+    studies = pages["studies"]
+    assert re.search(r"<dt><a [^>]*><code>fit</code></a></dt>", studies)  # the face's simple table
+    assert "Run folder:</p>" in studies and "Run folder::" not in studies
+
+
 _EXTERNAL_ATTR = re.compile(r"""<(?:script|link|img|iframe|source|video|audio|embed)\b[^>]*?\b(?:src|href)=["']?((?:https?:)?//[^"' >]+)""", re.I)
 _EXTERNAL_CSS = re.compile(r"""(?:url\(\s*["']?|@import\s+["'])((?:https?:)?//[^"')]+)""", re.I)
 

@@ -175,6 +175,7 @@ def _definitions_to_markdown(text: str) -> str:
         if (
             i < prose_end
             and line.strip()
+            and indent == 0  # an indented line is a literal block's or a list item's
             and not _LIST_ITEM.match(line)
             and not line.rstrip().endswith(":")
             and nxt.strip()

@@ -121,7 +121,8 @@ def refine_surrogates(
         Number of rounds (>= 1). Round r's NSGA-II uses seed ``seed + r - 1``.
     rig, settings : optional
         The full model of the evaluations.
-    degree, nk : MARS settings (``nk`` None: earth's default).
+    degree, nk : int, optional
+        MARS settings (``nk`` None: earth's default).
     jobs : int
         Worker processes for the fits and the full-model verification of each front.
     scheduler : Scheduler or str, optional
