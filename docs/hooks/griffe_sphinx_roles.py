@@ -2,7 +2,7 @@
 rendered as Markdown, without editing them.
 
 The docstrings follow numpydoc, whose prose is reStructuredText. mkdocstrings renders docstring
-prose as Markdown, so three reST constructs that the docstrings use are rewritten when griffe
+prose as Markdown, so the reST constructs that the docstrings use are rewritten when griffe
 has loaded the package (nothing in ``src/`` is changed):
 
 * roles, ``:func:`name```, ``:class:`~pkg.mod.Name```, ``:mod:``, ``:data:``, ``:meth:``,
@@ -34,9 +34,11 @@ _LONE_LITERAL_MARK = re.compile(r"(?m)^[ \t]*::[ \t]*$")
 
 
 class SphinxRolesToMarkdown(griffe.Extension):
-    """Rewrite reST roles, literal-block markers and simple tables of every docstring of a package."""
+    """Rewrite the reST roles, literal-block markers, tables and definition lists of hexaload's docstrings."""
 
     def on_package(self, *, pkg: griffe.Module, loader: griffe.GriffeLoader, **kwargs: Any) -> None:
+        if pkg.name != "hexaload":  # a dependency loaded for a base class keeps its docstrings
+            return
         for obj in _walk(pkg):
             if obj.docstring is not None:
                 obj.docstring.value = rewrite(obj.docstring.value, obj, loader)
@@ -51,7 +53,7 @@ def _walk(obj: griffe.Object):
 
 
 def rewrite(text: str, obj: griffe.Object, loader: griffe.GriffeLoader) -> str:
-    """The docstring ``text`` of ``obj`` with its roles, literal markers and simple tables in Markdown."""
+    """The docstring ``text`` of ``obj`` with its reST constructs in Markdown."""
     text = _tables_to_markdown(text)
     text = _definitions_to_markdown(text)
     text = _LONE_LITERAL_MARK.sub("", text)
@@ -120,7 +122,7 @@ def _runtime_path(name: str, obj: griffe.Object) -> str | None:
     module_path = obj.module.path
     try:
         module = importlib.import_module(module_path)
-    except Exception:  # noqa: BLE001 - the docs build falls back to plain code
+    except ImportError:  # the reference falls back to plain code
         return None
     table = getattr(module, "_LAZY", None)
     if isinstance(table, dict) and name in table:

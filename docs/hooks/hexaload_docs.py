@@ -1,12 +1,13 @@
 """MkDocs hook of the documentation site (``mkdocs.yml``: ``hooks:``): pages made at build time.
 
-Two kinds of markers (HTML comments, on a line of their own) are expanded before a page is
-rendered, so neither the command reference nor the API pages can drift from their sources:
+Markers (HTML comments, each on a line of its own) are expanded before a page is rendered, so
+neither the command reference nor the API pages can drift from their sources:
 
 ``<!-- hexaload:readme SECTION -->``
     The body of the README's section ``## SECTION`` (its command table, for ``docs/cli.md``);
     ``<!-- hexaload:readme-table SECTION -->`` only the first table of it;
-    ``<!-- hexaload:readme-paragraph START -->`` the README's paragraph that starts with START.
+    ``<!-- hexaload:readme-paragraph START -->`` the README's text from the line that starts
+    with START to the end of its paragraph.
 ``<!-- hexaload:api PACKAGE -->``
     The API reference of a package face: its docstring, then every name of its ``__all__`` (for
     ``hexaload.campaign``, which has none, the ``__all__`` of each of its modules), documented
@@ -18,12 +19,14 @@ rendered, so neither the command reference nor the API pages can drift from thei
 ``<!-- hexaload:api-module MODULE -->``
     One module of a package, with the names of its ``__all__`` (a module users import directly,
     such as ``hexaload.studies.design``).
+
+The names are read from the imported packages (under ``mkdocs serve``, which keeps them
+imported, a change of an ``__all__`` shows after a restart).
 """
 
 from __future__ import annotations
 
 import importlib
-import logging
 import pkgutil
 import re
 from collections import defaultdict
@@ -32,8 +35,6 @@ from pathlib import Path
 
 import griffe
 from mkdocs.exceptions import PluginError
-
-log = logging.getLogger("mkdocs.hooks.hexaload_docs")
 
 _MARKER = re.compile(
     r"^<!-- hexaload:(?P<kind>readme|readme-table|readme-paragraph|api|api-module) (?P<arg>[^>]+?) -->[ \t]*$", re.M
@@ -86,19 +87,32 @@ def on_serve(server, config, builder, **kwargs):
 # --- the README's sections ------------------------------------------------------------------------
 
 
+def _headings(lines: list[str]) -> list[int]:
+    """Indices of the lines that are headings of level 1 or 2 (not ``#`` lines of code blocks)."""
+    found, fenced = [], False
+    for i, line in enumerate(lines):
+        if line.lstrip().startswith(("```", "~~~")):
+            fenced = not fenced
+        elif not fenced and re.match(r"#{1,2} ", line):
+            found.append(i)
+    return found
+
+
 def readme_section(text: str, heading: str, where: str = "README.md") -> str:
     """The body of ``## heading`` in ``text`` (up to the next heading of level 1 or 2)."""
     lines = text.splitlines()
+    headings = _headings(lines)
     try:
-        start = next(i for i, line in enumerate(lines) if line.strip() == f"## {heading}")
+        start = next(i for i in headings if lines[i].strip() == f"## {heading}")
     except StopIteration:
         raise PluginError(f"{where}: README.md has no section '## {heading}'") from None
-    end = next((i for i in range(start + 1, len(lines)) if re.match(r"#{1,2} ", lines[i])), len(lines))
+    end = next((i for i in headings if i > start), len(lines))
     return "\n".join(lines[start + 1 : end]).strip() + "\n"
 
 
 def readme_paragraph(text: str, start: str, where: str = "README.md") -> str:
-    """The paragraph (lines between blank lines) of ``text`` whose first line starts with ``start``."""
+    """``text`` from the line that starts with ``start`` to the end of its paragraph (the next
+    blank line)."""
     for paragraph in re.split(r"\n[ \t]*\n", text):
         lines = paragraph.strip("\n").splitlines()
         for i, line in enumerate(lines):
@@ -128,9 +142,12 @@ def _griffe_package(src: str) -> griffe.Module:
 
 def _griffe_object(package: griffe.Module, path: str) -> griffe.Object | None:
     """The object at ``path`` (``hexaload.x.y``), aliases followed; None if it does not exist."""
+    head, *parts = path.split(".")
+    if head != package.name:
+        return None
     current = package
     try:
-        for part in path.split(".")[1:]:
+        for part in parts:
             current = current.members[part]
             if current.is_alias:
                 current = current.final_target
@@ -151,7 +168,11 @@ def _definition(package: griffe.Module, owner, member: str) -> str | None:
     module, qualname = getattr(value, "__module__", None), getattr(value, "__qualname__", None)
     if isinstance(module, str) and qualname == member and _griffe_object(package, f"{module}.{member}"):
         return f"{module}.{member}"
-    for path in (f"{owner.__name__}.{member}", f"{getattr(owner, '_LAZY', {}).get(member)}.{member}"):
+    candidates = [f"{owner.__name__}.{member}"]
+    lazy = getattr(owner, "_LAZY", {})
+    if member in lazy:
+        candidates.append(f"{lazy[member]}.{member}")
+    for path in candidates:
         obj = _griffe_object(package, path)
         if obj is not None and not obj.is_module:
             return obj.path
