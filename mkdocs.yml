@@ -6,6 +6,13 @@ docs_dir: docs
 # Relative links only, so that the built site works opened from disk (file://) as well as served.
 use_directory_urls: false
 strict: true
+# With strict, these fail the build too: a page of docs/ left out of the nav, a link to a
+# missing anchor.
+validation:
+  nav:
+    omitted_files: warn
+  links:
+    anchors: warn
 # `mkdocs serve` rebuilds when a docstring changes (and, through the hook, the README).
 watch:
   - src
