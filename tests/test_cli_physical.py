@@ -46,6 +46,11 @@ def test_pose_json_equals_the_model(tmp_path):
     assert set(doc["conditions"]) == {"leg_too_short", "leg_too_long", "u_joint", "s_joint", "leg_interference",
                                       "singular", "bodies_fit"}
     assert doc["feasible"] is all(c["ok"] for c in doc["conditions"].values())
+    from hexaload.model.statics import axial_stiffness
+
+    assert doc["axial_stiffness_kn_per_um"] == pytest.approx(float(axial_stiffness(mech, p, R)), rel=1e-13)
+    assert doc["axial_stiffness_kn_per_um"] <= doc["lsi_kn_per_um"]
+    assert len(doc["critical_load_n"]) == 6 and set(doc["buckling_margin"]) == {"push", "pull"}
 
 
 def test_pose_names_the_failing_conditions(tmp_path):
@@ -86,6 +91,13 @@ def test_evaluate_shows_the_new_indices_and_names_the_pair(tmp_path):
         ('gravity = "down"', "gravity must be 3 numbers [x, y, z] in m/s², got 'down'"),
         ('test_force_sense = "pushpull"', "test_force_sense must be 'push', 'pull' or 'both', got 'pushpull'"),
         ("moving_com = [0.0, 0.0, 1e9]", "moving_com_z must lie in [-10000, 10000] mm, got 1000000000.0"),
+        # the hydraulic leg (SPEC §11.3)
+        ('leg_model = "hydrolic"', "leg_model must be 'rigidity' or 'hydraulic', got 'hydrolic'"),
+        ('leg_model = "hydraulic"', "leg_model 'hydraulic' needs barrel_diameter, bore_diameter, rod_diameter > 0 mm"),
+        ("youngs_modulus = 0.0", "youngs_modulus must lie in (0, 1e+07] N/mm², got 0"),
+        ("dead_volume = -1.0", "dead_volume must lie in (0, 1e+12] mm³, got -1"),
+        ("oil_bulk_modulus = -1400.0", "oil_bulk_modulus must lie in (0, 1e+06] N/mm², got -1400"),
+        ("u_joint_stiffness = -2.0", "u_joint_stiffness must lie in [0, 1e+06] kN/µm, got -2"),
     ],
 )
 def test_bad_physical_rig_input_exits_2_naming_the_parameter(tmp_path, lines, message):

@@ -100,7 +100,8 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
 
     table = Table(title="hexaload indices (SPEC §5, §5a)")
     for col in ("design", "WSI (deg)", "GSI (kN/um)", "GLI", "peak |F| (N)", "push / pull (N)", "min LSI",
-                "min σ ratio", "min clearance (mm)", "home H (mm)", "WSI limit", "paper WSI/GSI/GLI"):
+                "min k at Q", "min buckling margin", "min σ ratio", "min clearance (mm)", "home H (mm)", "WSI limit",
+                "paper WSI/GSI/GLI"):
         table.add_column(col)
     for rec in records:
         lim = rec["wsi_limit"]
@@ -117,13 +118,15 @@ def _evaluate_few(labels, parsed, rig, as_json: bool) -> None:
             f"{rec['peak_leg_force_n']:.0f}",
             f"{rec['peak_push_force_n']:.0f} / {rec['peak_pull_force_n']:.0f}",
             f"{rec['min_lsi_kn_per_um']:.4f}",
+            f"{rec['min_axial_stiffness_kn_per_um']:.4f}",
+            f"{rec['min_buckling_margin']:.1f}",
             f"{rec['min_inverse_condition']:.3f}",
             f"{rec['min_leg_clearance_mm']:.1f}",
             f"{rec['home_height_mm']:.1f}",
             f"{lim['constraint']}{where}{leg}",
             f"{paper['wsi_deg']:g} / {paper['gsi_kn_per_um']:g} / {paper['gli']:g}" if paper else "",
         )
-    Console(width=max(Console().width, 200)).print(table)
+    Console(width=max(Console().width, 230)).print(table)
 
 
 def _evaluate_file(src: Path, out: Path, rig, sched, quiet: bool) -> None:

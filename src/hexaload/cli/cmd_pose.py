@@ -47,7 +47,7 @@ def _print(label, rig, mech, st) -> None:
 
     from hexaload.model.bodies import pair_name
 
-    con = Console(width=max(Console().width, 150))
+    con = Console(width=max(Console().width, 190))
     p, n = st.position_mm, st.rotation[:, 2]
     con.print(f"design {label}, loading direction phi = {st.phi_deg:g} deg, psi = {st.psi_deg:g} deg: "
               f"n = ({n[0]:.5f}, {n[1]:.5f}, {n[2]:.5f})")
@@ -58,15 +58,21 @@ def _print(label, rig, mech, st) -> None:
     con.print(f"test force {rig.test_force:g} N ({rig.test_force_sense}); weight on the platform "
               f"({w[0]:.1f}, {w[1]:.1f}, {w[2]:.1f}) N, moment about P ({w[3]:.0f}, {w[4]:.0f}, {w[5]:.0f}) N mm; "
               f"LLI {st.load_index:.4f}")
+    con.print(f"stiffness along n: LSI {st.lsi_kn_per_um:.4f} kN/um (rotations held), at Q "
+              f"{st.axial_stiffness_kn_per_um:.4f} kN/um (free to turn; leg model {mech.leg_model})")
     table = Table(title="legs (forces > 0 push the platform)")
+    oil = st.oil_stiffness_kn_per_um
     for col in ("leg", "length (mm)", "u angle (deg)", "s angle (deg)", *[f"F {k} (N)" for k in st.leg_forces_n],
-                "B_i (mm)", "A_i (mm)"):
+                "k (kN/um)", *(["k oil (kN/um)"] if oil is not None else []), "P_cr (kN)",
+                *[f"margin {k}" for k in st.buckling_margin], "B_i (mm)", "A_i (mm)"):
         table.add_column(col)
     for i in range(6):
         b, a = st.base_joints_mm[i], st.platform_joints_mm[i]
         table.add_row(
             str(i + 1), f"{st.leg_lengths_mm[i]:.3f}", f"{st.u_joint_deg[i]:.2f}", f"{st.s_joint_deg[i]:.2f}",
             *[f"{v[i]:.1f}" for v in st.leg_forces_n.values()],
+            f"{st.leg_stiffness_kn_per_um[i]:.4f}", *([f"{oil[i]:.4f}"] if oil is not None else []),
+            f"{st.critical_load_n[i] / 1e3:.1f}", *[f"{v[i]:.1f}" for v in st.buckling_margin.values()],
             f"({b[0]:.2f}, {b[1]:.2f}, {b[2]:.2f})", f"({a[0]:.2f}, {a[1]:.2f}, {a[2]:.2f})",
         )
     con.print(table)

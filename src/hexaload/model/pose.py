@@ -16,7 +16,15 @@ from hexaload.model.bodies import BODY_NAMES, body_segments, pair_name
 from hexaload.model.feasibility import check_poses
 from hexaload.model.geometry import Mechanism
 from hexaload.model.kinematics import loading_pose, world_platform_joints
-from hexaload.model.statics import gravity_wrench, load_index, static_leg_forces
+from hexaload.model.legs import critical_loads, oil_stiffness
+from hexaload.model.statics import (
+    axial_stiffness,
+    gravity_wrench,
+    leg_stiffnesses,
+    load_index,
+    static_leg_forces,
+    stiffness_index,
+)
 
 __all__ = ["PoseState", "pose_state"]
 
@@ -62,6 +70,17 @@ class PoseState:
         Angle of each leg to the base normal and to the platform normal.
     inverse_condition : float
         sigma_min / sigma_max of the normalised Jacobian.
+    leg_stiffness_kn_per_um : ndarray, shape (6,)
+        k_i of the rig's leg model (SPEC §11.3).
+    oil_stiffness_kn_per_um : ndarray, shape (6,) or None
+        k_oil,i of the closed oil columns (``leg_model = "hydraulic"``), else None.
+    lsi_kn_per_um, axial_stiffness_kn_per_um : float
+        LSI (the platform's rotations held) and the stiffness along n at Q (free to turn, the
+        loading rod and load cell in series).
+    critical_load_n : ndarray, shape (6,)
+        P_cr,i of each leg as a stepped column (NaN without barrel and rod diameters).
+    buckling_margin : dict of str to ndarray, shape (6,)
+        P_cr,i / F_i per sense (inf for a leg in tension).
     conditions : dict
         Each condition of SPEC §4 and §11.1 (and whether the bodies fit the design): ``ok``,
         the limit and the offending legs or pairs.
@@ -87,6 +106,12 @@ class PoseState:
     u_joint_deg: np.ndarray
     s_joint_deg: np.ndarray
     inverse_condition: float
+    leg_stiffness_kn_per_um: np.ndarray
+    oil_stiffness_kn_per_um: np.ndarray | None
+    lsi_kn_per_um: float
+    axial_stiffness_kn_per_um: float
+    critical_load_n: np.ndarray
+    buckling_margin: dict[str, np.ndarray]
     conditions: dict[str, dict[str, Any]]
     feasible: bool
 
@@ -122,6 +147,12 @@ class PoseState:
             "u_joint_deg": self.u_joint_deg.tolist(),
             "s_joint_deg": self.s_joint_deg.tolist(),
             "inverse_condition": self.inverse_condition,
+            "leg_stiffness_kn_per_um": self.leg_stiffness_kn_per_um.tolist(),
+            "oil_stiffness_kn_per_um": None if self.oil_stiffness_kn_per_um is None else self.oil_stiffness_kn_per_um.tolist(),
+            "lsi_kn_per_um": self.lsi_kn_per_um,
+            "axial_stiffness_kn_per_um": self.axial_stiffness_kn_per_um,
+            "critical_load_n": self.critical_load_n.tolist(),
+            "buckling_margin": {k: v.tolist() for k, v in self.buckling_margin.items()},
             "conditions": self.conditions,
             "feasible": self.feasible,
         }
@@ -184,6 +215,9 @@ def pose_state(mech: Mechanism, psi, phi) -> PoseState:
         },
     }
     feasible = bool(feas.feasible) and bool(mech.fits)
+    pcr = critical_loads(mech, length)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        margins = {k: np.where(F > 0, pcr / F, np.where(np.isnan(pcr), np.nan, np.inf)) for k, F in forces.items()}
     return PoseState(
         psi_deg=float(np.rad2deg(psi)),
         phi_deg=float(np.rad2deg(phi)),
@@ -203,6 +237,12 @@ def pose_state(mech: Mechanism, psi, phi) -> PoseState:
         u_joint_deg=u_deg,
         s_joint_deg=s_deg,
         inverse_condition=float(feas.inverse_condition),
+        leg_stiffness_kn_per_um=leg_stiffnesses(mech, length) / 1e6,
+        oil_stiffness_kn_per_um=oil_stiffness(mech, length) / 1e6 if mech.leg_model == "hydraulic" else None,
+        lsi_kn_per_um=float(stiffness_index(mech, p, R)),
+        axial_stiffness_kn_per_um=float(axial_stiffness(mech, p, R)),
+        critical_load_n=pcr,
+        buckling_margin=margins,
         conditions=conditions,
         feasible=feasible,
     )
