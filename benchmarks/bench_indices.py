@@ -14,9 +14,10 @@ repetition, so that both see the same machine load; ``os.getloadavg()`` is print
 repetition. Per repetition a worker times ``--designs`` random designs of the paper's box one
 per call and as one batch; the report gives the median over repetitions (and the range).
 
-With ``--rig FILE`` the new path is timed twice per repetition, on the default rig (legs are
-lines, nothing weighs anything) and on FILE's rig (e.g. leg bodies, masses and a tilted gravity:
-interference and gravity in the kernel), alternating.
+With ``--rig FILE`` (repeatable) the new path is also timed on FILE's rig (e.g. leg bodies,
+masses and a tilted gravity: interference and gravity in the kernel; a hydraulic leg model),
+alternating with the default rig (legs are lines, nothing weighs anything) repetition by
+repetition.
 
 It also reports the numba compile time of the first call (empty cache) and the start time with
 the cache on disk, and, with ``--legacy-src``, the largest differences of WSI, GSI, GLI and the
@@ -130,7 +131,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--cpu", type=int, default=0, help="core the workers are pinned to")
     ap.add_argument("--quick", action="store_true", help="100 designs, 3 repetitions, 200 compared")
-    ap.add_argument("--rig", type=Path, help="also time the new path on this rig (TOML with a [rig] table)")
+    ap.add_argument("--rig", type=Path, action="append", default=[],
+                    help="also time the new path on this rig (TOML with a [rig] table); repeatable")
     ap.add_argument("--worker", choices=("time", "values"), help=argparse.SUPPRESS)
     ap.add_argument("--rig-file", default="", help=argparse.SUPPRESS)
     ap.add_argument("--out", default="", help=argparse.SUPPRESS)
@@ -145,9 +147,9 @@ def main() -> None:
     if args.legacy_src is not None:
         paths = {"old": args.legacy_src.resolve(), "new": SRC}
     rigs = {name: None for name in paths}
-    if args.rig is not None:
-        paths[f"new on {args.rig.name}"] = SRC
-        rigs[f"new on {args.rig.name}"] = args.rig.resolve()
+    for rig_file in args.rig:
+        paths[f"new on {rig_file.name}"] = SRC
+        rigs[f"new on {rig_file.name}"] = rig_file.resolve()
     print(f"hexaload indices benchmark on {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"workers pinned to core {args.cpu}, 1 BLAS thread; {args.designs} designs x {args.repeats} repetitions")
     print(f"start: {load()}")
