@@ -51,6 +51,13 @@ VALUE_RANGES = {
     "barrel_com": (50.0, 300.0),
     "rod_mass": (0.0, 30.0),
     "rod_com": (50.0, 300.0),
+    # the hydraulic leg (SPEC §11.3; the outboard case uses leg_model = "hydraulic")
+    "youngs_modulus": (1.5e5, 2.5e5),
+    "u_joint_stiffness": (0.0, 10.0),
+    "s_joint_stiffness": (0.0, 10.0),
+    "oil_bulk_modulus": (1000.0, 2000.0),
+    "dead_volume": (1e4, 1e6),
+    "load_cell_stiffness": (0.0, 5.0),
 }
 assert tuple(VALUE_RANGES) == RIG_PARAMETER_NAMES
 
@@ -70,11 +77,14 @@ def test_per_design_rigs_give_the_indices_of_each_design_alone(rng, side):
     X = random_designs(rng, n)
     values = per_design_values(rng, n)
     base = Rig(loading_side=side)
+    if side == "outboard":
+        base = base.with_values({"barrel_diameter": 150.0, "bore_diameter": 80.0, "rod_diameter": 40.0})
+        base = base.model_copy(update={"leg_model": "hydraulic", "test_force_sense": "both"})
     batch = compute_indices(X, base, rig_arrays=values)
     limits = set()
     for i in range(n):
         one = compute_indices(X[i], rig_of(values, i, base))
-        for field in ("wsi_deg", "gsi_kn_per_um", "gli", "limit", "limit_azimuth_deg", "limit_leg"):
+        for field in batch.__dataclass_fields__:
             a, b = getattr(batch, field)[i], getattr(one, field)
             assert a == b or (np.isnan(a) and np.isnan(b)), (i, field, a, b)
         limits.add(int(one.limit))

@@ -199,8 +199,10 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     g = np.reshape(mech.gravity, (-1, 3))
     c = np.reshape(mech.moving_com, (-1, 3))
     for k, T in enumerate(_SYMMETRY_MAPS):
-        P[:, _CASES + 6 * k : _CASES + 6 * k + 3] = g @ T.T
-        P[:, _CASES + 6 * k + 3 : _CASES + 6 * k + 6] = c @ T.T
+        for r in range(3):  # elementwise, not a matmul, whose rounding would depend on the batch size
+            o = _CASES + 6 * k + r
+            P[:, o] = T[r, 0] * g[:, 0] + T[r, 1] * g[:, 1] + T[r, 2] * g[:, 2]
+            P[:, o + 3] = T[r, 0] * c[:, 0] + T[r, 1] * c[:, 1] + T[r, 2] * c[:, 2]
     # stiffness as the specimen sees it and buckling (SPEC §11.3-11.4)
     from hexaload.model.legs import leg_sections, series_compliance
 
@@ -519,93 +521,125 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     return d
 
 
+#: Layout of the clearance cache (per design): for each of the 72 pairs its segment distance
+#: when last computed, the drift then and the drift at which it must be looked at again; the
+#: joints A_1..A_6 and P of the last pose, the drift, the cutoff of the last call, a valid flag.
+_CACHE_D = 0
+_CACHE_T = 72
+_CACHE_TRIG = 144
+_CACHE_POS = 216
+_CACHE_DRIFT = 237
+_CACHE_CUT = 238
+_CACHE_VALID = 239
+_CACHE_SIZE = 240
+
+
+def _pair_bodies() -> tuple[np.ndarray, np.ndarray]:
+    from hexaload.model.bodies import PAIRS
+
+    return np.ascontiguousarray(PAIRS[:, 0]), np.ascontiguousarray(PAIRS[:, 1])
+
+
+#: The two bodies of each pair (:data:`hexaload.model.bodies.PAIRS`), as compiled constants.
+_PAIR_X, _PAIR_Y = _pair_bodies()
+
+
 @_jit
-def _clearance(P, b, V, length, nvec, cutoff, seg):
+def _body_segment(P, b, V, length, nvec, x, out):
+    """Start (``out[0:3]``) and direction (``out[3:6]``) of body ``x`` (0..12) at the pose whose
+    legs are in ``V``; returns its radius."""
+    if x == 12:
+        sl = P[_SL]
+        for k in range(3):
+            u = sl * nvec[k]
+            out[k] = P[_Q0 + k] - u  # P
+            out[3 + k] = u  # Q - P
+        return P[_RL]
+    i = x // 2
+    f = P[_C] / length[i]
+    if x % 2 == 0:
+        for k in range(3):
+            out[k] = b[i, k]
+            out[3 + k] = f * V[i, k]
+        return P[_RB]
+    for k in range(3):
+        out[k] = b[i, k] + f * V[i, k]
+        out[3 + k] = V[i, k] - f * V[i, k]
+    return P[_RR]
+
+
+@_jit
+def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
     """Smallest clearance (mm) of the 72 body pairs at the pose whose legs are in ``V`` and the
     pair (0..71) where it occurs, in the pair order of :mod:`hexaload.model.bodies`.
 
     Exact when it is below ``cutoff``; otherwise a value >= ``cutoff`` (inf, pair -1, when every
-    pair was skipped): a pair of legs (or a leg and the loading rod) is skipped when the
-    distance of their whole axes, less the larger radii, is not below the smallest clearance
-    found so far nor below ``cutoff``. ``seg`` is scratch (13, 7): start, direction, radius;
-    row 13 holds the hull factors.
+    pair was skipped). ``cache`` keeps each pair's distance from the pose where it was last
+    computed and the *drift* since: the sum over the poses evaluated of the largest move of a
+    joint A_i or of P. No point of a body moves more than twice that (a barrel's end moves by
+    c |ds| <= 2 |dA_i|, c < l_i), so no pair's distance falls by more than four times the drift,
+    and a pair whose clearance was ``e`` above the cutoff needs no look before the drift has grown
+    by ``e / 4`` (its trigger). Successive poses of a ring differ by a degree of azimuth, so at
+    most poses only the pairs near the smallest clearance are computed again. The triggers hold
+    while the cutoff does not grow (the callers' cutoffs are running minima; a larger one looks
+    at every pair again). ``seg`` is scratch (2, 7) for the two segments of a pair. Reset the
+    cache (``cache[_CACHE_VALID] = 0``) at each design.
     """
-    hull = seg[13]
-    c = P[_C]
-    rb = P[_RB]
-    rr = P[_RR]
-    rl = P[_RL]
-    rmax = max(rb, rr)
-    for i in range(6):
-        f = c / length[i]
-        for k in range(3):
-            seg[2 * i, k] = b[i, k]
-            seg[2 * i, 3 + k] = f * V[i, k]
-            seg[2 * i + 1, k] = b[i, k] + f * V[i, k]
-            seg[2 * i + 1, 3 + k] = V[i, k] - f * V[i, k]
-        seg[2 * i, 6] = rb
-        seg[2 * i + 1, 6] = rr
-        # the leg's hull segment B_i -> B_i + max(1, c / l_i) V_i holds both bodies' segments
-        # (the barrel passes A_i only at a leg shorter than the barrel, never at a feasible pose)
-        hull[i] = max(1.0, f)
+    # the drift since the last pose
     sl = P[_SL]
-    for k in range(3):
-        u = sl * nvec[k]
-        seg[12, k] = P[_Q0 + k] - u  # P
-        seg[12, 3 + k] = u  # Q - P
-    seg[12, 6] = rl
+    step = 0.0
+    for i in range(7):
+        d2 = 0.0
+        for k in range(3):
+            x = b[i, k] + V[i, k] if i < 6 else P[_Q0 + k] - sl * nvec[k]
+            o = _CACHE_POS + 3 * i + k
+            d2 += (x - cache[o]) * (x - cache[o])
+            cache[o] = x
+        step = max(step, d2)
+    if cache[_CACHE_VALID] > 0.0 and cutoff <= cache[_CACHE_CUT]:
+        cache[_CACHE_DRIFT] += math.sqrt(step)
+    else:  # a new design, or a larger cutoff: look at every pair
+        cache[_CACHE_DRIFT] = 0.0
+        cache[_CACHE_VALID] = 1.0
+        for k in range(72):
+            cache[_CACHE_D + k] = -math.inf
+            cache[_CACHE_T + k] = 0.0
+            cache[_CACHE_TRIG + k] = -math.inf
+    cache[_CACHE_CUT] = cutoff
+    drift = cache[_CACHE_DRIFT]
+    radius = (P[_RB], P[_RR])
     best = math.inf
     kbest = -1
-    k = 0
-    for i in range(6):
-        for j in range(i + 1, 6):
-            lim = min(best, cutoff)
-            hi = hull[i]
-            hj = hull[j]
-            axes = _segment_distance(
-                b[i, 0], b[i, 1], b[i, 2], hi * V[i, 0], hi * V[i, 1], hi * V[i, 2],
-                b[j, 0], b[j, 1], b[j, 2], hj * V[j, 0], hj * V[j, 1], hj * V[j, 2],
-            )
-            if axes - 2.0 * rmax < lim:
-                for q in range(4):
-                    x = 2 * i + q // 2
-                    y = 2 * j + q % 2
-                    d = _segment_distance(
-                        seg[x, 0], seg[x, 1], seg[x, 2], seg[x, 3], seg[x, 4], seg[x, 5],
-                        seg[y, 0], seg[y, 1], seg[y, 2], seg[y, 3], seg[y, 4], seg[y, 5],
-                    ) - seg[x, 6] - seg[y, 6]
-                    if d < best:
-                        best = d
-                        kbest = k + q
-            k += 4
-    for i in range(6):
-        lim = min(best, cutoff)
-        hi = hull[i]
-        axes = _segment_distance(
-            b[i, 0], b[i, 1], b[i, 2], hi * V[i, 0], hi * V[i, 1], hi * V[i, 2],
-            seg[12, 0], seg[12, 1], seg[12, 2], seg[12, 3], seg[12, 4], seg[12, 5],
-        )
-        if axes - rmax - rl < lim:
-            for q in range(2):
-                x = 2 * i + q
-                d = _segment_distance(
-                    seg[x, 0], seg[x, 1], seg[x, 2], seg[x, 3], seg[x, 4], seg[x, 5],
-                    seg[12, 0], seg[12, 1], seg[12, 2], seg[12, 3], seg[12, 4], seg[12, 5],
-                ) - seg[x, 6] - rl
-                if d < best:
-                    best = d
-                    kbest = k + q
-        k += 2
+    s1 = seg[0]
+    s2 = seg[1]
+    for k in range(72):
+        if drift < cache[_CACHE_TRIG + k]:
+            continue
+        x = _PAIR_X[k]
+        y = _PAIR_Y[k]
+        radii = radius[x % 2] + (P[_RL] if y == 12 else radius[y % 2])
+        if cache[_CACHE_D + k] - 4.0 * (drift - cache[_CACHE_T + k]) - radii >= min(best, cutoff):
+            continue
+        _body_segment(P, b, V, length, nvec, x, s1)
+        _body_segment(P, b, V, length, nvec, y, s2)
+        d = _segment_distance(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5])
+        cache[_CACHE_D + k] = d
+        cache[_CACHE_T + k] = drift
+        cache[_CACHE_TRIG + k] = drift + 0.25 * (d - radii - cutoff)
+        d = d - radii
+        if d < best:
+            best = d
+            kbest = k
     return best, kbest
 
 
 @_jit
-def _interferes(P, b, V, length, nvec, seg):
+def _interferes(P, b, V, length, nvec, seg, cache):
     """Interference test of a pose (SPEC §11.1): ``(True, pair)`` when a clearance is below
     ``leg_clearance`` on a rig with a body; ``(False, -1)`` otherwise."""
     if not (P[_BODY] > 0.0):
         return False, -1
-    cl, kp = _clearance(P, b, V, length, nvec, P[_CLEAR], seg)
+    cl, kp = _clearance(P, b, V, length, nvec, P[_CLEAR], seg, cache)
     if not (cl >= P[_CLEAR]):
         return True, kp
     return False, -1
@@ -614,8 +648,12 @@ def _interferes(P, b, V, length, nvec, seg):
 @_jit
 def _gravity(P, V, RA, length, Rm, wg):
     """The weight wrench ``W_g`` on the platform (SPEC §11.2) of each load case into the rows of
-    ``wg`` (6, 6) (N, N mm about P); zeros without masses. Case k has gravity and centre of mass
-    ``P[_CASES + 6 k : _CASES + 6 k + 6]``; the first case is the rig's own."""
+    ``wg`` (9, 6) (N, N mm about P; rows 6-8 scratch); zeros without masses. Case k has gravity
+    and centre of mass ``P[_CASES + 6 k : _CASES + 6 k + 6]``; the first case is the rig's own.
+
+    The legs' weights are linear in g: ``sum_i G_i = A g`` and ``sum_i (R a_i) x G_i = B g`` with
+    ``A = sum_i M_i``, ``B = sum_i [R a_i]_x M_i`` and ``M_i = m_r I + coef_i (I - s_i s_i^T)``;
+    with several load cases A and B are formed once per pose."""
     ncase = int(P[_NCASE])
     for q in range(ncase):
         for k in range(6):
@@ -626,6 +664,33 @@ def _gravity(P, V, RA, length, Rm, wg):
     mb_cb = P[_MB] * P[_CB]
     mr = P[_MR]
     mr_cr = mr * P[_CR]
+    if ncase == 1:
+        _gravity_case(P, V, RA, length, Rm, wg, 0, m, mb_cb, mr, mr_cr)
+        return
+    # A in wg[6:9, 0:3] and B in wg[6:9, 3:6] (the rows below the load cases are scratch)
+    for r in range(6, 9):
+        for c in range(6):
+            wg[r, c] = 0.0
+    for i in range(6):
+        li = length[i]
+        sv0 = V[i, 0] / li
+        sv1 = V[i, 1] / li
+        sv2 = V[i, 2] / li
+        coef = (mb_cb - mr_cr) / li
+        a0 = RA[i, 0]
+        a1 = RA[i, 1]
+        a2 = RA[i, 2]
+        for c in range(3):
+            sc = sv0 if c == 0 else (sv1 if c == 1 else sv2)
+            m0c = (mr + coef if c == 0 else 0.0) - coef * sv0 * sc
+            m1c = (mr + coef if c == 1 else 0.0) - coef * sv1 * sc
+            m2c = (mr + coef if c == 2 else 0.0) - coef * sv2 * sc
+            wg[6, c] += m0c
+            wg[7, c] += m1c
+            wg[8, c] += m2c
+            wg[6, 3 + c] += a1 * m2c - a2 * m1c
+            wg[7, 3 + c] += a2 * m0c - a0 * m2c
+            wg[8, 3 + c] += a0 * m1c - a1 * m0c
     for q in range(ncase):
         o = _CASES + 6 * q
         g0 = P[o]
@@ -637,31 +702,52 @@ def _gravity(P, V, RA, length, Rm, wg):
         f0 = m * g0
         f1 = m * g1
         f2 = m * g2
-        m0 = c1 * f2 - c2 * f1
-        m1 = c2 * f0 - c0 * f2
-        m2 = c0 * f1 - c1 * f0
-        for i in range(6):
-            li = length[i]
-            s0 = V[i, 0] / li
-            s1 = V[i, 1] / li
-            s2 = V[i, 2] / li
-            coef = (mb_cb - mr_cr) / li
-            gs = g0 * s0 + g1 * s1 + g2 * s2
-            G0 = mr * g0 + coef * (g0 - gs * s0)
-            G1 = mr * g1 + coef * (g1 - gs * s1)
-            G2 = mr * g2 + coef * (g2 - gs * s2)
-            f0 += G0
-            f1 += G1
-            f2 += G2
-            m0 += RA[i, 1] * G2 - RA[i, 2] * G1
-            m1 += RA[i, 2] * G0 - RA[i, 0] * G2
-            m2 += RA[i, 0] * G1 - RA[i, 1] * G0
-        wg[q, 0] = f0
-        wg[q, 1] = f1
-        wg[q, 2] = f2
-        wg[q, 3] = m0
-        wg[q, 4] = m1
-        wg[q, 5] = m2
+        wg[q, 0] = f0 + wg[6, 0] * g0 + wg[6, 1] * g1 + wg[6, 2] * g2
+        wg[q, 1] = f1 + wg[7, 0] * g0 + wg[7, 1] * g1 + wg[7, 2] * g2
+        wg[q, 2] = f2 + wg[8, 0] * g0 + wg[8, 1] * g1 + wg[8, 2] * g2
+        wg[q, 3] = c1 * f2 - c2 * f1 + wg[6, 3] * g0 + wg[6, 4] * g1 + wg[6, 5] * g2
+        wg[q, 4] = c2 * f0 - c0 * f2 + wg[7, 3] * g0 + wg[7, 4] * g1 + wg[7, 5] * g2
+        wg[q, 5] = c0 * f1 - c1 * f0 + wg[8, 3] * g0 + wg[8, 4] * g1 + wg[8, 5] * g2
+
+
+@_jit
+def _gravity_case(P, V, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
+    """``W_g`` of load case ``q`` leg by leg (one case: fewer operations than forming A and B)."""
+    o = _CASES + 6 * q
+    g0 = P[o]
+    g1 = P[o + 1]
+    g2 = P[o + 2]
+    c0 = Rm[0, 0] * P[o + 3] + Rm[0, 1] * P[o + 4] + Rm[0, 2] * P[o + 5]
+    c1 = Rm[1, 0] * P[o + 3] + Rm[1, 1] * P[o + 4] + Rm[1, 2] * P[o + 5]
+    c2 = Rm[2, 0] * P[o + 3] + Rm[2, 1] * P[o + 4] + Rm[2, 2] * P[o + 5]
+    f0 = m * g0
+    f1 = m * g1
+    f2 = m * g2
+    m0 = c1 * f2 - c2 * f1
+    m1 = c2 * f0 - c0 * f2
+    m2 = c0 * f1 - c1 * f0
+    for i in range(6):
+        li = length[i]
+        s0 = V[i, 0] / li
+        s1 = V[i, 1] / li
+        s2 = V[i, 2] / li
+        coef = (mb_cb - mr_cr) / li
+        gs = g0 * s0 + g1 * s1 + g2 * s2
+        G0 = mr * g0 + coef * (g0 - gs * s0)
+        G1 = mr * g1 + coef * (g1 - gs * s1)
+        G2 = mr * g2 + coef * (g2 - gs * s2)
+        f0 += G0
+        f1 += G1
+        f2 += G2
+        m0 += RA[i, 1] * G2 - RA[i, 2] * G1
+        m1 += RA[i, 2] * G0 - RA[i, 0] * G2
+        m2 += RA[i, 0] * G1 - RA[i, 1] * G0
+    wg[q, 0] = f0
+    wg[q, 1] = f1
+    wg[q, 2] = f2
+    wg[q, 3] = m0
+    wg[q, 4] = m1
+    wg[q, 5] = m2
 
 
 @_jit
@@ -776,7 +862,7 @@ def _batch_alloc(m):
         np.empty(m),  # max |F_i| out with the test force and gravity
         np.empty(m),  # max(0, max F_i) out: the largest push
         np.empty(m),  # max(0, max -F_i) out: the largest pull
-        np.zeros(1, dtype=np.int64),  # load cases held in y2
+        np.zeros(2, dtype=np.int64),  # load cases held in y2; 1 when P_cr and lengths are held
         np.ones((6, m)),  # leg axial stiffnesses k_i, N/mm
         np.full((6, m), np.nan),  # P_cr of each leg, N (NaN: leg sizes not set)
         np.empty(m),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
@@ -784,12 +870,16 @@ def _batch_alloc(m):
         np.empty((6, m)),  # leg lengths, mm
         np.empty(m),  # out: that leg's length
         np.empty(m),  # out: and its force
+        np.empty(6),  # scratch: y / |w_j|^2 of one matrix
+        np.empty((6, 6)),  # scratch: y2 / |w_j|^2 of one matrix
     )
 
 
 @_jit
 def _batch_lengths(work, k, length):
-    """The leg lengths of slot ``k`` (for the buckling candidates)."""
+    """The leg lengths of slot ``k`` (for the buckling candidates); marks the batch as holding
+    critical loads (every slot of such a batch gets them)."""
+    work[10][1] = 1
     for i in range(6):
         work[15][i, k] = length[i]
 
@@ -804,6 +894,7 @@ def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk, pcr):
     y = work[1]
     y2 = work[6]
     work[10][0] = ncase
+    work[10][1] = 0
     for i in range(6):
         work[11][i, k] = legk[i]
         work[12][i, k] = pcr[i]
@@ -912,7 +1003,10 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                     yq = y[q, k]
                     y[p, k] = c * yp - sn * yq
                     y[q, k] = sn * yp + c * yq
-                    for u in range(ncase):
+                for u in range(ncase):  # its own loop nest, so that the loops over k vectorise
+                    for k in range(nb):
+                        c = pair[3, k]
+                        sn = pair[4, k]
                         yp = y2[u, p, k]
                         yq = y2[u, q, k]
                         y2[u, p, k] = c * yp - sn * yq
@@ -957,6 +1051,9 @@ def _batch_svd(work, nb, spare, f, sense):
     marg_l = work[16]
     marg_f = work[17]
     lens = work[15]
+    buck = work[10][1] == 1
+    z = work[18]
+    z2 = work[19]
     if nb == 0:
         return
     if nb == 1:
@@ -1009,18 +1106,22 @@ def _batch_svd(work, nb, spare, f, sense):
         mg = math.inf
         mg_l = 0.0
         mg_f = 0.0
+        for j in range(6):
+            z[j] = y[j, k] / nrm[j, k]
+            for u in range(ncase):
+                z2[u, j] = y2[u, j, k] / nrm[j, k]
         for i in range(6):
             fi = 0.0
             for j in range(6):
-                fi += W[i, j, k] * (y[j, k] / nrm[j, k])
+                fi += W[i, j, k] * z[j]
             fn = max(fn, abs(fi))
             cn += fi * fi / legk[i, k]
-            pc = pcr[i, k]
+            pc = pcr[i, k] if buck else math.nan
             for u in range(max(ncase, 1)):
                 gi = 0.0
                 if ncase > 0:
                     for j in range(6):
-                        gi += W[i, j, k] * (y2[u, j, k] / nrm[j, k])
+                        gi += W[i, j, k] * z2[u, j]
                 if sense != 1.0:
                     F = f * fi - gi
                     fa = max(fa, abs(F))
@@ -1052,9 +1153,9 @@ def _batch_svd(work, nb, spare, f, sense):
 @_jit
 def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
-    weight wrenches of the load cases (6, 6), body segments (13, 7) and hull factors (a 14th
-    row), zero wrenches (6, 6), the pose's leg stiffnesses and critical loads (6 each), ones and
-    NaNs (6 each), and the design's P_cr table (nodes, values)."""
+    weight wrenches of the load cases (6, 6), body segments (13, 7; a 14th row spare), zero
+    wrenches (6, 6), the pose's leg stiffnesses and critical loads (6 each), ones and NaNs (6
+    each), the design's P_cr table (nodes, values) and the clearance cache."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -1064,7 +1165,7 @@ def _scalar_work():
         np.empty((6, 6)),
         np.empty((6, 6)),
         np.empty((3, 3)),
-        np.empty((6, 6)),
+        np.empty((9, 6)),
         np.empty((14, 7)),
         np.zeros((6, 6)),
         np.empty(6),  # leg stiffnesses of the pose
@@ -1073,6 +1174,7 @@ def _scalar_work():
         np.full(6, np.nan),
         np.empty(_NCHEB),  # the design's P_cr table: nodes
         np.empty(_NCHEB),  # and values
+        np.zeros(_CACHE_SIZE),  # the clearance cache of :func:`_clearance`
     )
 
 
@@ -1115,7 +1217,7 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     code, leg = _cheap(P, V, length, nvec)
     if code >= 0:
         return code, leg
-    hit, kp = _interferes(P, b, V, length, nvec, sw[9])
+    hit, kp = _interferes(P, b, V, length, nvec, sw[9], sw[17])
     if hit:
         return _INTERF, kp + 1
     if _singular_one(P, sw, batch1):
@@ -1161,11 +1263,13 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 
 @_jit
 def _leg_props(P, length, legk, pcr, lo, hi, nodes, values):
-    """The legs' stiffnesses (N/mm) and critical loads (N; NaN without leg sizes) at a pose."""
-    sized = hi > lo
+    """The legs' stiffnesses (N/mm) and, with leg sizes (``hi > lo``), their critical loads by
+    the table (N) at a pose."""
     for i in range(6):
         legk[i] = _leg_k(P, length[i])
-        pcr[i] = _critical_at(P, length[i], lo, hi, nodes, values) if sized else math.nan
+    if hi > lo:
+        for i in range(6):
+            pcr[i] = _critical_at(P, length[i], lo, hi, nodes, values)
 
 
 @_jit
@@ -1175,6 +1279,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[8], sw[9], sw[10]
     )
     legk, pcr, nodes, values = sw[11], sw[12], sw[15], sw[16]
+    cache = sw[17]
+    cache[_CACHE_VALID] = 0.0
     comp_b = batch[13]
     marg_b = batch[14]
     marg_lb = batch[16]
@@ -1243,7 +1349,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 continue
             # exact below the smallest clearance so far (the index) and below leg_clearance
             # (the feasibility of a rig with a body)
-            cl, kp = _clearance(P, b, V, length, nvec, max(clear, clear_run) if body else clear_run, seg)
+            cl, kp = _clearance(P, b, V, length, nvec, max(clear, clear_run) if body else clear_run, seg, cache)
             if body and not (cl >= clear):
                 ray_code[j] = _INTERF
                 ray_leg[j] = kp + 1
@@ -1251,10 +1357,12 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 continue
             clear_run = min(clear_run, cl)
             if _normalised_jacobian(P, V, RA, length, Jn):
-                _gravity(P, V, RA, length, Rm, wg)
+                if ncase > 0:
+                    _gravity(P, V, RA, length, Rm, wg)
                 _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
                 _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
-                _batch_lengths(batch, nb, length)
+                if t_hi > t_lo:
+                    _batch_lengths(batch, nb, length)
                 slot[nb] = j
                 slot_lsi[nb] = _lsi(P, V, length, nvec)
                 slot_clear[nb] = cl
@@ -1397,13 +1505,15 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     for j in range(n_eval):
         _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
         lsi_min = min(lsi_min, _lsi(P, V, length, nvec))
-        cl, kp = _clearance(P, b, V, length, nvec, clear_min, seg)
+        cl, kp = _clearance(P, b, V, length, nvec, clear_min, seg, cache)
         clear_min = min(clear_min, cl)
         if _normalised_jacobian(P, V, RA, length, Jn):
-            _gravity(P, V, RA, length, Rm, wg)
+            if ncase > 0:
+                _gravity(P, V, RA, length, Rm, wg)
             _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
             _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
-            _batch_lengths(batch, nb, length)
+            if t_hi > t_lo:
+                _batch_lengths(batch, nb, length)
             nb += 1
         else:
             fmax_set = math.inf
@@ -1479,6 +1589,7 @@ def boundary_batch(A, B, P, phi, frac, step, n_iter, psi_b, limit):
     sw = _scalar_work()
     batch1 = _batch_alloc(1)
     for i in range(A.shape[0]):
+        sw[17][_CACHE_VALID] = 0.0
         a = A[i]
         b = B[i]
         p = P[i]
@@ -1528,6 +1639,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
     V, RA, length, nvec, Jn, zero = sw[0], sw[1], sw[2], sw[3], sw[4], sw[10]
     batch1 = _batch_alloc(1)
     for i in range(A.shape[0]):
+        sw[17][_CACHE_VALID] = 0.0
         for j in range(psi.shape[1]):
             c, lg = _code(
                 math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
@@ -1580,9 +1692,10 @@ def clearance_batch(A, B, P, psi, phi, cutoff, clear, pair):
     sw = _scalar_work()
     V, RA, length, nvec, Rm, seg = sw[0], sw[1], sw[2], sw[3], sw[7], sw[9]
     for i in range(A.shape[0]):
+        sw[17][_CACHE_VALID] = 0.0
         for j in range(psi.shape[1]):
             _legs(
                 math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
                 A[i], B[i], P[i], V, RA, length, nvec, Rm,
             )
-            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, cutoff, seg)
+            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, cutoff, seg, sw[17])
