@@ -27,6 +27,28 @@ campaign, e.g. to test ``hexaload campaign correct``. A plan whose commanded pos
 loading-sphere poses of its directions (a corrected plan) is simulated from its own poses:
 pass ``commanded=(p, R)``.
 
+**The physical rig** (SPEC §12). The plan's set-points are the controller's readings
+``|l_i| - o_i`` of the plan's rig; the bench's rig turns a reading back into a length with its
+own offsets and runs the forward kinematics on its own joints. By default the bench's rig is the
+plan's rig. Planted errors (``joint_sigma_mm``, ``offset_sigma_mm``, drawn from their own
+generator ``numpy.random.default_rng(rig_seed)``: base joints (6, 3), platform joints (6, 3),
+offsets (6), in this order) make a *built* rig: the nominal joints plus ``joint_sigma_mm`` times a
+standard normal per coordinate, the nominal offsets plus ``offset_sigma_mm`` times one per leg
+(:func:`plant_rig_errors`). The same ``rig_seed`` gives the same built rig in every simulation
+(its calibration measurements and its campaigns), whatever ``seed`` draws the noise. The nominal
+rig is the drawing: given explicitly, or the plan's rig with its measured joints replaced by the
+layout of SPEC §1 and its offsets by zero (:func:`physical_rig`), so that a plan made with a
+calibrated rig is simulated on the same built rig as the nominal plan.
+
+**Calibration measurements** (:func:`simulate_calibration`): for a pose table of ``rig
+plan-calibration`` the legs go to the set-points (positioning error ``leg_noise_sigma_mm``, the
+campaign's zero-point error as above), the built rig reaches the pose of its forward
+kinematics, and the bench records what a laser tracker and the encoders would: the pose with
+``tracker_sigma_mm`` per axis of position and a rotation of ``tracker_sigma_deg`` per axis
+(base frame), and the controller's readings with ``encoder_sigma_mm``. Its draws (from ``rng``,
+all taken whatever the sigmas): zero-point errors (6), leg errors (N, 6), tracker position
+(N, 3), tracker rotation (N, 3), encoder errors (N, 6).
+
 Randomness comes only from the ``numpy.random.Generator`` passed in (built from the seed with
 ``numpy.random.default_rng(seed)`` by the callers). All standard-normal draws are taken
 whatever the sigmas, in a fixed order — the 6 leg offsets, the misalignment axis (3), then per
@@ -43,27 +65,37 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, field_validator
+from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
 from hexaload.campaign.plan import PlanFile, build_model, commanded_pose, read_toml_table
 from hexaload.model import (
     Mechanism,
+    Rig,
     forward_kinematics,
     jacobian,
-    leg_lengths,
     leg_stiffnesses,
+    mechanism,
     rod_wrench,
     stiffness_matrix,
 )
+from hexaload.model.identification import leg_readings
 from hexaload.model.rotations import rotation_from_axis_angle
 
 __all__ = [
     "LOG_COLUMNS",
     "BenchSettings",
+    "CalibrationMeasurement",
     "Measurement",
     "check_plan_matches",
+    "check_poses_match",
     "load_bench",
+    "mechanism_for_file",
+    "nominal_rig",
+    "physical_rig",
+    "plant_rig_errors",
     "simulate",
+    "simulate_calibration",
+    "write_calibration_measurement",
     "write_measurement",
 ]
 
@@ -126,6 +158,18 @@ class BenchSettings(BaseModel):
         seed) [0 mm].
     clamp_to_stroke : bool
         Stop legs at the stroke ends [true]; false lets set-points outside the stroke through.
+    joint_sigma_mm : float
+        Planted error of every joint coordinate of the built rig, mm [0: none].
+    offset_sigma_mm : float
+        Planted error of every leg offset of the built rig, mm [0: none].
+    rig_seed : int or None
+        Seed of the planted errors (required when one of the two sigmas is set) [None].
+    tracker_sigma_mm : float
+        Calibration measurements: tracker position noise per axis, mm [0.02].
+    tracker_sigma_deg : float
+        Calibration measurements: tracker orientation noise per axis, deg [0.005].
+    encoder_sigma_mm : float
+        Calibration measurements: noise of the recorded leg readings, mm [0.005].
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -141,6 +185,12 @@ class BenchSettings(BaseModel):
     sensor_misalignment_axis: list[float] | None = None
     leg_offsets_mm: float | list[float] = 0.0
     clamp_to_stroke: bool = True
+    joint_sigma_mm: float = 0.0
+    offset_sigma_mm: float = 0.0
+    rig_seed: int | None = None
+    tracker_sigma_mm: float = 0.02
+    tracker_sigma_deg: float = 0.005
+    encoder_sigma_mm: float = 0.005
 
     @field_validator("leg_offset_sigma_mm", "leg_noise_sigma_mm", mode="before")
     @classmethod
@@ -191,6 +241,36 @@ class BenchSettings(BaseModel):
             raise ValueError(f"{info.field_name} must lie in [0, {hi:g}], got {v!r}")
         return v
 
+    @field_validator("joint_sigma_mm", "offset_sigma_mm", "tracker_sigma_mm", "encoder_sigma_mm", "tracker_sigma_deg")
+    @classmethod
+    def _calibration_sigmas(cls, v: float, info) -> float:
+        hi = 10.0 if info.field_name == "tracker_sigma_deg" else 100.0
+        unit = "deg" if info.field_name == "tracker_sigma_deg" else "mm"
+        if not (math.isfinite(v) and 0.0 <= v <= hi):
+            raise ValueError(f"{info.field_name} must lie in [0, {hi:g}] {unit}, got {v!r}")
+        return v
+
+    @field_validator("rig_seed")
+    @classmethod
+    def _rig_seed(cls, v: int | None) -> int | None:
+        if v is not None and v < 0:
+            raise ValueError(f"rig_seed must be an integer >= 0, got {v!r}")
+        return v
+
+    @model_validator(mode="after")
+    def _seed_of_planted_errors(self) -> BenchSettings:
+        if (self.joint_sigma_mm > 0 or self.offset_sigma_mm > 0) and self.rig_seed is None:
+            raise ValueError(
+                "rig_seed must be given with joint_sigma_mm or offset_sigma_mm (the planted errors are the built rig: "
+                "the same rig_seed gives the same rig in its calibration and its campaigns)"
+            )
+        return self
+
+    @property
+    def plants_errors(self) -> bool:
+        """Whether the bench's rig is a built rig with planted errors (:func:`physical_rig`)."""
+        return self.joint_sigma_mm > 0 or self.offset_sigma_mm > 0
+
     @classmethod
     def ideal(cls) -> BenchSettings:
         """Every error source off: the bench measures exactly the command."""
@@ -203,6 +283,9 @@ class BenchSettings(BaseModel):
             sensor_noise_sigma_N=0.0,
             sensor_misalignment_deg=0.0,
             leg_offsets_mm=0.0,
+            tracker_sigma_mm=0.0,
+            tracker_sigma_deg=0.0,
+            encoder_sigma_mm=0.0,
         )
 
     def leg_sigmas(self) -> tuple[np.ndarray, np.ndarray]:
@@ -245,7 +328,7 @@ def check_plan_matches(mech: Mechanism, plan: PlanFile, *, tol_mm: float = 1e-6,
         )
     if commanded is not None:
         p, R = _commanded_arrays(commanded, len(c))
-    dl = np.max(np.abs(leg_lengths(mech, p, R) - plan.setpoints), axis=-1)
+    dl = np.max(np.abs(leg_readings(mech, p, R) - plan.setpoints), axis=-1)
     off = np.flatnonzero(dl > tol_mm)
     if off.size:
         i = int(off[0])
@@ -266,7 +349,8 @@ class Measurement:
     platform axis; ``deflection`` (N, 6) the
     compliance twist ``(dp mm, dtheta rad)``; ``rod_axis`` (N, 3) the loaded rod axis;
     ``applied_N`` (N,) the cylinder force; ``saturated`` (N,) legs clamped to the stroke;
-    ``fk_iterations`` (N,).
+    ``fk_iterations`` (N,); ``leg_offsets_mm`` (6,) what turns a reading into a length (the
+    bench's rig's offsets plus the zero-point errors: length = reading + offset).
     """
 
     plan: PlanFile
@@ -343,12 +427,15 @@ def simulate(
     *,
     show_progress: bool = False,
     commanded=None,
+    physical: Mechanism | None = None,
 ) -> Measurement:
     """Simulate the campaign of ``plan`` on ``mech`` (see the module docstring).
 
     ``commanded`` = ``(p (N, 3), R (N, 3, 3))`` gives the plan's own commanded poses (a
     corrected plan, :mod:`hexaload.campaign.correction`); default: the loading-sphere poses of
-    the plan's directions.
+    the plan's directions. ``physical`` is the bench's rig (a built rig, :func:`physical_rig`):
+    the legs reach its lengths for the set-points and the pose of its forward kinematics;
+    default ``mech``, the rig the plan was made for.
 
     Raises
     ------
@@ -370,10 +457,13 @@ def simulate(
     z_abs = rng.standard_normal(N)
     z_sensor = rng.standard_normal((N, 3))
 
+    phys = mech if physical is None else physical
     s_off, s_noise = bench.leg_sigmas()
-    offsets = s_off * z_offset + np.broadcast_to(np.asarray(bench.leg_offsets_mm, dtype=float), (6,))
+    # reading -> length: the physical rig's offsets plus the campaign's zero-point errors
+    offsets = (np.asarray(phys.rig.leg_offsets, dtype=float) + s_off * z_offset
+               + np.broadcast_to(np.asarray(bench.leg_offsets_mm, dtype=float), (6,)))
     lengths = plan.setpoints + offsets + s_noise * z_legs
-    lmin, lmax = float(mech.l_min), float(mech.l_max)
+    lmin, lmax = float(phys.l_min), float(phys.l_max)
     saturated = np.zeros(N, dtype=bool)
     if bench.clamp_to_stroke:
         clamped = np.clip(lengths, lmin, lmax)
@@ -392,7 +482,7 @@ def simulate(
     chunks = np.split(np.arange(N), bounds)
     with progress("virtual bench", len(chunks), enabled=show_progress) as bar:
         for idx in chunks:
-            fk = forward_kinematics(mech, lengths[idx], p_cmd[idx], R_cmd[idx], tol=1e-9, max_iter=50)
+            fk = forward_kinematics(phys, lengths[idx], p_cmd[idx], R_cmd[idx], tol=1e-9, max_iter=50)
             if not fk.converged.all():
                 bad = idx[~fk.converged]
                 ids = ", ".join(str(int(c.condition[i])) for i in bad[:10])
@@ -411,8 +501,8 @@ def simulate(
     deflection = np.zeros((N, 6))
     rod_axis = axis
     if bench.compliance and bench.compliance_factor > 0:
-        J = jacobian(mech, position, rotation)
-        K = stiffness_matrix(J, leg_stiffnesses(mech, lengths))
+        J = jacobian(phys, position, rotation)
+        K = stiffness_matrix(J, leg_stiffnesses(phys, lengths))
         W = rod_wrench(axis, applied)
         deflection = bench.compliance_factor * np.linalg.solve(K, W[..., None])[..., 0]
         rod_axis = np.einsum("nij,nj->ni", rotation_from_axis_angle(deflection[:, 3:]), axis)
@@ -480,22 +570,211 @@ def mechanism_for_plan(plan: PlanFile, design=None, rig=None):
 
     Returns ``(mechanism, design vector, rig, source)``; ValueError when neither is available.
     """
-    from hexaload.model import Design, Rig, mechanism
+    return mechanism_for_file(plan.path, plan.metadata, design, rig, made_by="campaign plan")
+
+
+def mechanism_for_file(path: Path, metadata, design=None, rig=None, *, made_by: str = "campaign plan"):
+    """The mechanism a file (a plan, a pose table) was made for: ``design``/``rig`` if given, else
+    the design and rig recorded in its side-car metadata ``metadata`` (a dict or None).
+
+    Returns ``(mechanism, design vector, rig, source)``; ValueError when neither is available.
+    """
+    from hexaload.model import Design
     from hexaload.runs.metadata import sidecar_path
 
-    cfg = (plan.metadata or {}).get("config", {}) if isinstance(plan.metadata, dict) else {}
+    cfg = (metadata or {}).get("config", {}) if isinstance(metadata, dict) else {}
     source = "given"
     if design is None:
         vec = cfg.get("design_vector")
         if vec is None:
             raise ValueError(
-                f"{plan.path}: no design given and no metadata {sidecar_path(plan.path)} with one; "
-                "give design=DESIGN (and rig=FILE) as used for 'campaign plan'"
+                f"{path}: no design given and no metadata {sidecar_path(path)} with one; "
+                f"give design=DESIGN (and rig=FILE) as used for '{made_by}'"
             )
         design = Design.from_array(vec)
-        source = f"metadata {sidecar_path(plan.path)}"
+        source = f"metadata {sidecar_path(path)}"
     if rig is None:
         rig_data = cfg.get("rig")
-        rig = Rig.from_mapping(rig_data, source=str(sidecar_path(plan.path))) if isinstance(rig_data, dict) else Rig()
+        rig = Rig.from_mapping(rig_data, source=str(sidecar_path(path))) if isinstance(rig_data, dict) else Rig()
     d = design if isinstance(design, Design) else Design.from_array(design)
     return mechanism(d, rig), d.to_array(), rig, source
+
+
+# ---------------------------------------------------------------------------------------------
+# the built rig: planted joint and offset errors (SPEC §12)
+# ---------------------------------------------------------------------------------------------
+
+
+def plant_rig_errors(design, nominal: Rig, *, joint_sigma_mm: float, offset_sigma_mm: float,
+                     rng: np.random.Generator) -> Rig:
+    """A built rig: ``nominal``'s joints (measured ones, or the layout of ``design``) and offsets
+    plus planted errors, written as ``[rig.joints]`` and ``leg_offsets``.
+
+    Draws from ``rng`` (always all of them, in this order): base joints (6, 3), platform joints
+    (6, 3), offsets (6), standard normal, times ``joint_sigma_mm`` / ``offset_sigma_mm``.
+    """
+    from hexaload.validation import check_real
+
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError("rng must be a numpy.random.Generator (numpy.random.default_rng(rig_seed))")
+    js = check_real(joint_sigma_mm, "joint_sigma_mm", 0.0, 100.0, unit="mm")
+    os_ = check_real(offset_sigma_mm, "offset_sigma_mm", 0.0, 100.0, unit="mm")
+    z_b = rng.standard_normal((6, 3))
+    z_a = rng.standard_normal((6, 3))
+    z_o = rng.standard_normal(6)
+    mech = mechanism(design, nominal)
+    base = mech.base_joints + js * z_b
+    platform = mech.platform_joints + js * z_a
+    offsets = np.asarray(nominal.leg_offsets, dtype=float) + os_ * z_o
+    data = {k: getattr(nominal, k) for k in type(nominal).model_fields}
+    data["joints"] = {"base": base.tolist(), "platform": platform.tolist()}
+    data["leg_offsets"] = offsets.tolist()
+    return Rig.from_mapping(data, source="planted rig")
+
+
+def nominal_rig(rig: Rig) -> Rig:
+    """The drawing of a rig: ``rig`` with its measured joints replaced by the layout of SPEC §1
+    and its leg offsets by zero."""
+    data = {k: getattr(rig, k) for k in type(rig).model_fields}
+    data["joints"] = None
+    data["leg_offsets"] = (0.0,) * 6
+    return Rig.from_mapping(data, source="nominal rig")
+
+
+def physical_rig(design, rig: Rig, bench: BenchSettings, *, nominal: Rig | None = None) -> Rig:
+    """The bench's rig for a file made with ``design`` and ``rig``: ``rig`` itself without planted
+    errors; with them (``bench.plants_errors``) the built rig of :func:`plant_rig_errors` on
+    ``nominal`` (default :func:`nominal_rig` of ``rig``), drawn from ``bench.rig_seed``.
+
+    Raises
+    ------
+    ValueError
+        ``nominal`` given without planted errors (it is the base of the planted errors only).
+    """
+    if not bench.plants_errors:
+        if nominal is not None:
+            raise ValueError("nominal_rig is the base of planted errors: give joint_sigma_mm or offset_sigma_mm with it")
+        return rig
+    base = nominal_rig(rig) if nominal is None else nominal
+    return plant_rig_errors(design, base, joint_sigma_mm=bench.joint_sigma_mm, offset_sigma_mm=bench.offset_sigma_mm,
+                            rng=np.random.default_rng(bench.rig_seed))
+
+
+# ---------------------------------------------------------------------------------------------
+# calibration measurements: a tracker and the encoders
+# ---------------------------------------------------------------------------------------------
+
+
+def check_poses_match(mech: Mechanism, table, *, tol_mm: float = 1e-6) -> None:
+    """Raise a ValueError unless the set-points of a pose table are ``mech``'s readings at its poses."""
+    dl = np.max(np.abs(leg_readings(mech, table.position, table.rotation) - table.readings), axis=-1)
+    off = np.flatnonzero(dl > tol_mm)
+    if off.size:
+        i = int(off[0])
+        raise ValueError(
+            f"{table.path}: the set-points of {off.size} pose(s) differ from the rig's inverse kinematics (first at line "
+            f"{int(table.lines[i])}, by {dl[i]:.3g} mm; tolerance {tol_mm:g} mm): the poses were planned for another "
+            "design or rig (give design=DESIGN and rig=FILE as used for 'rig plan-calibration')"
+        )
+
+
+@dataclass(frozen=True)
+class CalibrationMeasurement:
+    """What the bench records at the poses of a pose table (N poses), and the truth behind it.
+
+    ``position`` (N, 3) / ``rotation`` (N, 3, 3): the tracker's pose; ``readings`` (N, 6): the
+    recorded leg readings; ``true_position``, ``true_rotation``, ``true_readings``: the pose the
+    built rig reached and its readings without encoder noise; ``lengths`` (N, 6) the reached leg
+    lengths; ``physical``: the bench's rig; ``saturated`` (N,) legs clamped to the stroke.
+    """
+
+    table: Any
+    position: np.ndarray
+    rotation: np.ndarray
+    readings: np.ndarray
+    true_position: np.ndarray
+    true_rotation: np.ndarray
+    true_readings: np.ndarray
+    lengths: np.ndarray
+    physical: Rig
+    saturated: np.ndarray
+    fk_iterations: np.ndarray
+
+    def columns(self) -> dict[str, Any]:
+        from hexaload.campaign.plan_poses import pose_table_columns
+
+        return pose_table_columns(self.position, self.rotation, self.readings,
+                                  first={"pose": np.arange(1, self.position.shape[0] + 1)})
+
+
+def simulate_calibration(mech: Mechanism, table, bench: BenchSettings, rng: np.random.Generator, *,
+                         physical: Mechanism | None = None) -> CalibrationMeasurement:
+    """Calibration measurements at the poses of ``table`` (:class:`~hexaload.campaign.plan_poses.PoseTable`).
+
+    ``mech`` is the rig the poses were planned for (its readings must be the table's
+    set-points); ``physical`` the bench's rig (default ``mech``). See the module docstring for
+    the error model and the draws.
+
+    Raises
+    ------
+    ValueError
+        Set-points that are not ``mech``'s, or forward kinematics that fails.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError("rng must be a numpy.random.Generator (numpy.random.default_rng(seed))")
+    check_poses_match(mech, table)
+    phys = mech if physical is None else physical
+    N = len(table)
+    z_offset = rng.standard_normal(6)
+    z_legs = rng.standard_normal((N, 6))
+    z_pos = rng.standard_normal((N, 3))
+    z_rot = rng.standard_normal((N, 3))
+    z_enc = rng.standard_normal((N, 6))
+    s_off, s_noise = bench.leg_sigmas()
+    reading = table.readings + s_noise * z_legs  # where the servo put each leg, in its own units
+    zero = s_off * z_offset + np.broadcast_to(np.asarray(bench.leg_offsets_mm, dtype=float), (6,))
+    lengths = reading + np.asarray(phys.rig.leg_offsets, dtype=float) + zero
+    saturated = np.zeros(N, dtype=bool)
+    if bench.clamp_to_stroke:
+        clamped = np.clip(lengths, float(phys.l_min), float(phys.l_max))
+        saturated = (clamped != lengths).any(axis=-1)
+        reading = reading + (clamped - lengths)
+        lengths = clamped
+    fk = forward_kinematics(phys, lengths, table.position, table.rotation, tol=1e-10, max_iter=50)
+    if not fk.converged.all():
+        bad = np.flatnonzero(~fk.converged)
+        lines = ", ".join(str(int(table.lines[i])) for i in bad[:10])
+        raise ValueError(f"{table.path}: forward kinematics of the built rig did not converge for the pose(s) on line(s) {lines}")
+    p_meas = fk.position + bench.tracker_sigma_mm * z_pos
+    R_meas = rotation_from_axis_angle(np.deg2rad(bench.tracker_sigma_deg) * z_rot) @ fk.rotation
+    return CalibrationMeasurement(
+        table=table,
+        position=p_meas,
+        rotation=R_meas,
+        readings=reading + bench.encoder_sigma_mm * z_enc,
+        true_position=fk.position,
+        true_rotation=fk.rotation,
+        true_readings=reading,
+        lengths=lengths,
+        physical=phys.rig,
+        saturated=saturated,
+        fk_iterations=fk.iterations,
+    )
+
+
+def write_calibration_measurement(meas: CalibrationMeasurement, path: str | Path, *, command: str,
+                                  config: dict[str, Any], seed: int) -> list[Path]:
+    """Write the measurement table ``path`` (input of ``rig identify``) and ``<path>.run.json``
+    (with the bench's rig: the planted truth)."""
+    from hexaload.io import write_csv
+    from hexaload.runs.metadata import sidecar_path, write_sidecar_info
+
+    path = Path(path)
+    for target in (path, sidecar_path(path)):
+        if target.absolute() == Path(meas.table.path).absolute():
+            raise ValueError(f"{path}: would overwrite the pose table {meas.table.path}")
+    cols = meas.columns()
+    extra = {"physical_rig": meas.physical, "saturated_poses": [int(k) + 1 for k in np.flatnonzero(meas.saturated)]}
+    write_sidecar_info(path, command=command, config={**config, "drawn": extra}, seed=seed)
+    write_csv(path, cols)
+    return [path, sidecar_path(path)]

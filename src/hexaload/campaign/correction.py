@@ -44,7 +44,8 @@ import numpy as np
 from hexaload.campaign.analysis import read_log
 from hexaload.campaign.plan import PlanFile, read_plan, setpoint_columns
 from hexaload.campaign.plan_poses import read_plan_poses
-from hexaload.model import CONSTRAINTS, check_poses, jacobian, leg_forces, leg_lengths, loading_pose, rod_wrench
+from hexaload.model import CONSTRAINTS, check_poses, jacobian, leg_forces, loading_pose, rod_wrench
+from hexaload.model.identification import leg_readings
 from hexaload.model.rotations import direction_angles, rotation_from_axis_angle
 from hexaload.validation import check_option, check_real
 
@@ -173,7 +174,7 @@ def correct_plan(plan: PlanFile | str | Path, measured: str | Path, mech, *, gro
     p, R = np.array(p), np.array(R)
     keep = ~apply  # poses kept as in the input plan
     p[keep], R[keep] = p0[keep], R0[keep]
-    lengths = leg_lengths(mech, p, R)
+    lengths = leg_readings(mech, p, R)  # set-points: |l_i| - o_i (SPEC §12)
     F = leg_forces(jacobian(mech, p, R), rod_wrench(R[:, :, 2], c.force_N))
     feas = check_poses(mech, p, R)
     out_of_stroke = (feas.leg_too_short | feas.leg_too_long).any(axis=-1)

@@ -307,7 +307,9 @@ def extract(
         have = np.isfinite(legs).all(axis=-1)
         if have.any():
             idx = np.flatnonzero(have)
-            fk = forward_kinematics(mech, legs[idx], p_cmd[idx], R_cmd[idx], tol=1e-9, max_iter=50)
+            # the encoders give the controller's readings: length = reading + leg offset (SPEC §12)
+            lengths = legs[idx] + np.asarray(mech.rig.leg_offsets, dtype=float)
+            fk = forward_kinematics(mech, lengths, p_cmd[idx], R_cmd[idx], tol=1e-9, max_iter=50)
             R[idx[fk.converged]] = fk.rotation[fk.converged]
             for i in idx[~fk.converged]:
                 problems.append(

@@ -11,9 +11,11 @@ Condition ids are **1-based** (``1..240``, the paper's sample index); condition 
 and condition ``k + 120`` of pass 2 are the same condition.
 
 The *plan* adds, for one design and rig, the commanded pose of every condition (the zero-torsion
-loading-sphere pose of SPEC §2), the six actuator set-points (leg lengths), the predicted leg
-forces for ``W = F (n, 0)`` and flags (set-point outside the stroke, a leg force above the
-actuator rating, pose infeasible under SPEC §4).
+loading-sphere pose of SPEC §2), the six actuator set-points, the predicted leg forces for
+``W = F (n, 0)`` and flags (set-point outside the stroke, a leg force above the actuator rating,
+pose infeasible under SPEC §4). Everything uses the rig's joints (measured ones when the rig
+gives ``[rig.joints]``, SPEC §12); a set-point is what the controller reads at the pose, the leg
+length minus the rig's leg offset: ``|l_i| - o_i`` (the stroke is checked on the lengths).
 
 Units at this interface: mm, deg, N.
 """
@@ -37,11 +39,11 @@ from hexaload.model import (
     check_poses,
     jacobian,
     leg_forces,
-    leg_lengths,
     loading_pose,
     mechanism,
     rod_wrench,
 )
+from hexaload.model.identification import leg_readings
 from hexaload.validation import MAX_CONDITIONS, check_size
 
 __all__ = [
@@ -314,7 +316,7 @@ class Plan:
     """A campaign plan for one design: the conditions plus, per condition (N rows),
 
     ``position`` (N, 3) mm and ``rotation`` (N, 3, 3) of the commanded pose, ``direction``
-    (N, 3), ``setpoints`` (N, 6) mm (leg lengths), ``leg_forces`` (N, 6) N for
+    (N, 3), ``setpoints`` (N, 6) mm (the controller's leg readings ``|l_i| - o_i``), ``leg_forces`` (N, 6) N for
     ``W = F (n, 0)``, and the flags ``out_of_stroke``, ``over_rating``, ``infeasible`` (N,)
     with ``flags`` (N,) text.
     """
@@ -354,7 +356,7 @@ def build_plan(design: Design | Any, rig: Rig | None = None, matrix: CampaignMat
     cond = build_conditions(matrix)
     p, R = commanded_pose(mech, cond.phi_deg, cond.psi_deg)
     n = R[..., :, 2]
-    lengths = leg_lengths(mech, p, R)
+    setpoints = leg_readings(mech, p, R)
     F = leg_forces(jacobian(mech, p, R), rod_wrench(n, cond.force_N))
     feas = check_poses(mech, p, R)
     lmin, lmax = float(mech.l_min), float(mech.l_max)
@@ -381,7 +383,7 @@ def build_plan(design: Design | Any, rig: Rig | None = None, matrix: CampaignMat
         position=p,
         rotation=R,
         direction=n,
-        setpoints=lengths,
+        setpoints=setpoints,
         leg_forces=F,
         out_of_stroke=out_of_stroke,
         over_rating=over,

@@ -80,7 +80,8 @@ def register(app: typer.Typer) -> None:
 
     @camp.command("simulate")
     def simulate_cmd(
-        plan: Path = typer.Option(..., "--plan", help="Plan CSV from 'campaign plan'."),
+        plan: Path | None = typer.Option(None, "--plan", help="Plan CSV from 'campaign plan' (or give --poses)."),
+        poses: Path | None = typer.Option(None, "--poses", help="Pose table of 'rig plan-calibration': write calibration measurements (tracker pose, leg readings) for 'rig identify' instead of a campaign log."),
         seed: int = typer.Option(..., "--seed", min=0, help="Seed of numpy.random.default_rng (0 is a real seed)."),
         out: Path = typer.Option(..., "--out", help="Measured log CSV (plus <stem>.details.csv and <out>.run.json)."),
         config: Path | None = CONFIG_OPTION,
@@ -98,6 +99,13 @@ def register(app: typer.Typer) -> None:
         misalignment_axis: str | None = typer.Option(None, "--misalignment-axis", help="Fixed axis x,y,z of the misalignment (default: drawn from the seed)."),
         leg_offsets: str | None = typer.Option(None, "--leg-offsets", help="Fixed zero-point error per actuator, mm: one number or six, comma-separated (default 0)."),
         clamp: bool | None = typer.Option(None, "--clamp-stroke/--no-clamp-stroke", help="Stop legs at the stroke ends (default yes)."),
+        joint_sigma: float | None = typer.Option(None, "--joint-sigma", help="Built rig: planted error of every joint coordinate, mm (default 0; needs --rig-seed)."),
+        offset_sigma: float | None = typer.Option(None, "--offset-sigma", help="Built rig: planted error of every leg offset, mm (default 0; needs --rig-seed)."),
+        rig_seed: int | None = typer.Option(None, "--rig-seed", min=0, help="Seed of the planted errors: the same seed is the same built rig in every simulation."),
+        nominal_rig: Path | None = typer.Option(None, "--nominal-rig", help="Rig TOML whose joints and offsets the planted errors are added to (default: the plan's rig with the layout's joints and zero offsets)."),
+        tracker_sigma_mm: float | None = typer.Option(None, "--tracker-sigma-mm", help="With --poses: tracker position noise per axis, mm (default 0.02)."),
+        tracker_sigma_deg: float | None = typer.Option(None, "--tracker-sigma-deg", help="With --poses: tracker orientation noise per axis, deg (default 0.005)."),
+        encoder_sigma: float | None = typer.Option(None, "--encoder-sigma", help="With --poses: noise of the recorded leg readings, mm (default 0.005)."),
         timeseries: Path | None = typer.Option(None, "--timeseries", help="Also write the controller/DAQ time series (.csv, .tsv, .tdms, .h5) and its channel map <stem>.channels.toml."),
         sample_rate: float | None = typer.Option(None, "--sample-rate", help="Time series: samples per second (default 500)."),
         hold_s: float | None = typer.Option(None, "--hold", help="Time series: hold length, s (default 3)."),
@@ -107,20 +115,24 @@ def register(app: typer.Typer) -> None:
         overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out file."),
         quiet: bool = QUIET_OPTION,
     ) -> None:
-        """Virtual bench: predict the rig's log for a plan from the model and an error model."""
+        """Virtual bench: predict the rig's log for a plan (or its calibration measurements) from the model and an error model."""
         import numpy as np
 
-        from hexaload.campaign.bench import details_path, load_bench, mechanism_for_plan, simulate, write_measurement
+        from hexaload.campaign.bench import details_path, load_bench, mechanism_for_plan, physical_rig, simulate, write_measurement
         from hexaload.campaign.correction import is_corrected_plan
         from hexaload.campaign.plan import read_plan
         from hexaload.campaign.plan_poses import read_plan_poses
         from hexaload.cli.common import parse_float_list
-        from hexaload.model import parse_design
+        from hexaload.model import mechanism, parse_design
         from hexaload.runs.metadata import sidecar_path
 
-        inputs = {"plan": plan, "config": config, "rig": rig}
+        if (plan is None) == (poses is None):
+            raise ValueError("give either --plan (a campaign) or --poses (calibration measurements)")
+        if poses is not None and timeseries is not None:
+            raise ValueError("--timeseries is for a campaign (--plan), not for calibration measurements (--poses)")
+        inputs = {"plan": plan, "poses": poses, "config": config, "rig": rig, "nominal_rig": nominal_rig}
         guard_output(out, kind="campaign simulate", folder=False, replace=overwrite, inputs=inputs,
-                     outputs=[sidecar_path(out), details_path(out)])
+                     outputs=[sidecar_path(out)] + ([details_path(out)] if plan is not None else []))
         if timeseries is not None:
             from hexaload.campaign.bench_log import channel_map_path
 
@@ -141,7 +153,17 @@ def register(app: typer.Typer) -> None:
             sensor_misalignment_axis=parse_float_list(misalignment_axis, "--misalignment-axis") if misalignment_axis is not None else None,
             leg_offsets_mm=_one_or_six(leg_offsets, "--leg-offsets"),
             clamp_to_stroke=clamp,
+            joint_sigma_mm=joint_sigma,
+            offset_sigma_mm=offset_sigma,
+            rig_seed=rig_seed,
+            tracker_sigma_mm=tracker_sigma_mm,
+            tracker_sigma_deg=tracker_sigma_deg,
+            encoder_sigma_mm=encoder_sigma,
         )
+        nominal = load_rig(nominal_rig) if nominal_rig is not None else None
+        if poses is not None:
+            _simulate_calibration(poses, out, bench, seed, design, rig, nominal)
+            return
         ts_settings = None
         if timeseries is not None:
             from hexaload.campaign.bench_log import load_timeseries_settings
@@ -154,10 +176,13 @@ def register(app: typer.Typer) -> None:
             plan_file, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None
         )
         commanded = read_plan_poses(plan) if is_corrected_plan(plan) else None
+        phys_rig = physical_rig(dvec, rig_obj, bench, nominal=nominal)
+        physical = None if phys_rig is rig_obj else mechanism(dvec, phys_rig)
         rng = np.random.default_rng(seed)
-        meas = simulate(mech, plan_file, bench, rng, show_progress=not quiet, commanded=commanded)
+        meas = simulate(mech, plan_file, bench, rng, show_progress=not quiet, commanded=commanded, physical=physical)
         cfg = {"plan": str(plan), "design_vector": dvec.tolist(), "design_source": source, "rig": rig_obj, "bench": bench,
-               "commanded_poses": "plan columns (corrected plan)" if commanded is not None else "loading-sphere poses of the directions"}
+               "commanded_poses": "plan columns (corrected plan)" if commanded is not None else "loading-sphere poses of the directions",
+               "physical_rig": phys_rig if physical is not None else "the plan's rig"}
         if timeseries is not None:
             _write_bench_timeseries(timeseries, meas, ts_settings, rng, plan, out, {**cfg, "timeseries": ts_settings}, seed)
         write_measurement(meas, out, command="campaign simulate", config=cfg, seed=seed)
@@ -308,6 +333,38 @@ def register(app: typer.Typer) -> None:
         )
 
     app.add_typer(camp, name="campaign")
+
+
+def _simulate_calibration(poses: Path, out: Path, bench, seed: int, design: str | None, rig: Path | None, nominal) -> None:
+    """``campaign simulate --poses``: the tracker's and the encoders' record of a pose table."""
+    import numpy as np
+
+    from hexaload.campaign.bench import mechanism_for_file, physical_rig, simulate_calibration, write_calibration_measurement
+    from hexaload.campaign.plan_poses import read_pose_table
+    from hexaload.io.jsonio import read_json
+    from hexaload.model import mechanism, parse_design
+    from hexaload.runs.metadata import sidecar_path
+
+    table = read_pose_table(poses)
+    side = sidecar_path(poses)
+    meta = read_json(side, missing=f"{side}: no such file") if side.exists() else None
+    mech, dvec, rig_obj, source = mechanism_for_file(
+        poses, meta, parse_design(design) if design is not None else None, load_rig(rig) if rig is not None else None,
+        made_by="rig plan-calibration",
+    )
+    phys_rig = physical_rig(dvec, rig_obj, bench, nominal=nominal)
+    physical = None if phys_rig is rig_obj else mechanism(dvec, phys_rig)
+    meas = simulate_calibration(mech, table, bench, np.random.default_rng(seed), physical=physical)
+    cfg = {"poses": str(poses), "design_vector": dvec.tolist(), "design_source": source, "rig": rig_obj, "bench": bench}
+    write_calibration_measurement(meas, out, command="campaign simulate --poses", config=cfg, seed=seed)
+    sat = int(meas.saturated.sum())
+    typer.echo(
+        f"{len(table)} calibration poses measured (seed {seed}; tracker {bench.tracker_sigma_mm:g} mm / "
+        f"{bench.tracker_sigma_deg:g} deg, encoders {bench.encoder_sigma_mm:g} mm"
+        + (f"; built rig: joints {bench.joint_sigma_mm:g} mm, offsets {bench.offset_sigma_mm:g} mm, rig seed {bench.rig_seed}" if bench.plants_errors else "")
+        + (f"; {sat} with legs stopped at the stroke end" if sat else "")
+        + f"); written to {out}"
+    )
 
 
 def _one_or_six(text: str | None, name: str):
