@@ -261,8 +261,8 @@ class BenchSettings(BaseModel):
     def _seed_of_planted_errors(self) -> BenchSettings:
         if (self.joint_sigma_mm > 0 or self.offset_sigma_mm > 0) and self.rig_seed is None:
             raise ValueError(
-                "rig_seed must be given with joint_sigma_mm or offset_sigma_mm (the planted errors are the built rig: "
-                "the same rig_seed gives the same rig in its calibration and its campaigns)"
+                "planted errors (joint_sigma_mm, offset_sigma_mm) need their seed: give rig_seed=N (the planted errors "
+                "are the built rig; the same seed gives the same rig in its calibration and its campaigns)"
             )
         return self
 
@@ -653,7 +653,10 @@ def physical_rig(design, rig: Rig, bench: BenchSettings, *, nominal: Rig | None 
     """
     if not bench.plants_errors:
         if nominal is not None:
-            raise ValueError("nominal_rig is the base of planted errors: give joint_sigma_mm or offset_sigma_mm with it")
+            from hexaload.validation import ParameterError
+
+            raise ParameterError("nominal_rig", "nominal_rig is the base of planted errors: give joint_sigma_mm=S or "
+                                 "offset_sigma_mm=S (S > 0, mm) with it")
         return rig
     base = nominal_rig(rig) if nominal is None else nominal
     return plant_rig_errors(design, base, joint_sigma_mm=bench.joint_sigma_mm, offset_sigma_mm=bench.offset_sigma_mm,

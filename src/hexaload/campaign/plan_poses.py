@@ -12,9 +12,9 @@ virtual bench turns the first into the second) has one row per pose with the col
 controller's leg readings, or set-points). Other columns (``pose``, a comment) are ignored.
 :func:`read_pose_table` accepts what spreadsheets and tracker software write: a UTF-8 byte-order
 mark, comma, semicolon or tab as delimiter (sniffed from the header), a decimal comma in a
-semicolon file, and a units row under the header (``mm`` for the ``_mm`` columns; ``-``, ``1``
-or nothing for the quaternion; brackets allowed: ``[mm]``). A malformed row is refused with its
-line number (1 = header).
+semicolon file, and a units row under the header (a row whose ``_mm`` cells hold no number:
+``mm`` for the ``_mm`` columns; ``-``, ``1`` or nothing for the quaternion; brackets allowed:
+``[mm]``). A malformed row is refused with its line number (1 = header).
 """
 
 from __future__ import annotations
@@ -167,7 +167,9 @@ def read_pose_table(path: str | Path) -> PoseTable:
         if len(row) != len(header):
             raise ValueError(f"{path}, line {lineno}: {len(row)} fields, the header has {len(header)}")
         cells = {c: row[j] for c, j in idx.items()}
-        if not data_seen and not units_row and any(_is_unit_text(v, decimal_comma) for v in cells.values()):
+        mm_cells = [v for c, v in cells.items() if c.endswith("_mm")]
+        if (not data_seen and not units_row and any(_is_unit_text(v, decimal_comma) for v in mm_cells)
+                and not any(_is_number(v, decimal_comma) for v in mm_cells)):
             for c, v in cells.items():
                 u = _unit(v)
                 allowed = _MM if c.endswith("_mm") else _NO_UNIT
@@ -214,6 +216,14 @@ def read_pose_table(path: str | Path) -> PoseTable:
         delimiter=delimiter,
         units_row=units_row,
     )
+
+
+def _is_number(cell: str, decimal_comma: bool) -> bool:
+    try:
+        _number(cell, decimal_comma)
+    except ValueError:
+        return False
+    return True
 
 
 def _is_unit_text(cell: str, decimal_comma: bool) -> bool:

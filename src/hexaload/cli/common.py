@@ -92,6 +92,17 @@ PARAMETER_FLAGS: dict[str, str] = {
     "checkpoint_seconds": "--checkpoint-every",
     "scheduler": "--scheduler",
     "scheduler_file": "--scheduler-file",
+    "candidates": "--candidates",
+    "max_angle_deg": "--max-angle",
+    "max_translation_mm": "--max-translation",
+    "margin_mm": "--margin",
+    "tracker_sigma_mm": "--tracker-sigma-mm",
+    "tracker_sigma_deg": "--tracker-sigma-deg",
+    "encoder_sigma_mm": "--encoder-sigma",
+    "nominal_rig": "--nominal-rig",
+    "joint_sigma_mm": "--joint-sigma",
+    "offset_sigma_mm": "--offset-sigma",
+    "rig_seed": "--rig-seed",
 }
 
 _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
