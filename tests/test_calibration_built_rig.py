@@ -25,7 +25,12 @@ from hexaload.campaign.plan import build_plan, load_matrix, read_plan, write_pla
 from hexaload.campaign.plan_poses import read_pose_table
 from hexaload.model import Design, IndexSettings, Rig, compute_indices, leg_lengths, mechanism
 from hexaload.model import identification as idf
-from hexaload.studies.rig_calibration import identify_rig, plan_calibration, write_calibration_plan, write_identification
+from hexaload.studies.rig_calibration import (
+    identify_rig,
+    plan_calibration,
+    write_calibration_plan,
+    write_identification,
+)
 from hexaload.studies.tolerance import perturbed_mechanism
 from tests.conftest import run_cli
 
@@ -120,6 +125,17 @@ def test_the_bench_reads_offset_setpoints_back_as_the_commanded_pose(tmp_path):
     # the plan of the rig without its offsets does not match it
     with pytest.raises(ValueError, match="differ from the design's inverse kinematics"):
         simulate(mechanism(OPT, RIG), pf, BenchSettings.ideal(), np.random.default_rng(0))
+    # the limit sheet gives the stroke in the controller's readings: set-points against l_min - o_i
+    from hexaload.campaign.limits import limit_sheet
+
+    mech = mechanism(OPT, built)
+    rows = [r for r in limit_sheet(mech, pf, plan.position, plan.rotation).rows() if r["quantity"] == "stroke"]
+    o = np.array(built.leg_offsets)
+    np.testing.assert_allclose([r["used_min"] for r in rows], pf.setpoints.min(axis=0), atol=1e-12)
+    np.testing.assert_allclose([r["limit_max"] for r in rows], float(mech.l_max) - o, atol=1e-12)
+    lengths = leg_lengths(mech, plan.position, plan.rotation)
+    margin = np.minimum(lengths.min(axis=0) - float(mech.l_min), float(mech.l_max) - lengths.max(axis=0))
+    np.testing.assert_allclose([r["margin"] for r in rows], margin, atol=1e-9)
 
 
 def test_corrected_plans_and_extraction_use_the_offsets(tmp_path):

@@ -4,7 +4,9 @@ For every actuator ``i`` over all conditions of the plan (at the plan's commande
 corrected plan is sheeted as it will be run):
 
 * ``stroke`` — set-point range ``[min l_i, max l_i]`` (mm) against ``[l_min, l_max]``; margin
-  ``min(min l_i - l_min, l_max - max l_i)``, at the condition of the binding end;
+  ``min(min l_i - l_min, l_max - max l_i)``, at the condition of the binding end (for a rig with
+  leg offsets o_i, SPEC §12, the range and the ends are given in the controller's readings,
+  length minus o_i; the margin is the same);
 * ``leg_force`` — largest predicted ``|F_i|`` (N) for ``W = F_cmd (a, 0)`` (``a`` the commanded
   rod axis; tension > 0, the range ``[min F_i, max F_i]`` is given too) against the rating;
   margin ``rating - max |F_i|`` (none without a rating);
@@ -93,11 +95,14 @@ def limit_sheet(mech, plan: PlanFile, p, R, *, rating_N: float | None = None) ->
         cols["status"].append("no limit" if not np.isfinite(margin) else "EXCEEDED" if margin < 0 else "ok")
 
     stroke = lmax - lmin
+    offsets = np.asarray(mech.rig.leg_offsets, dtype=float)
     for i in range(6):
         li = length[:, i]
         k_lo, k_hi = int(np.argmin(li)), int(np.argmax(li))
         m_lo, m_hi = li[k_lo] - lmin, lmax - li[k_hi]
-        add(i, "stroke", li[k_lo], li[k_hi], lmin, lmax, float(min(m_lo, m_hi)), stroke, k_lo if m_lo <= m_hi else k_hi)
+        # in the controller's units (SPEC §12): set-points and stroke ends read the length minus o_i
+        o = float(offsets[i])
+        add(i, "stroke", li[k_lo] - o, li[k_hi] - o, lmin - o, lmax - o, float(min(m_lo, m_hi)), stroke, k_lo if m_lo <= m_hi else k_hi)
     for i in range(6):
         fi = F[:, i]
         k = int(np.argmax(np.abs(fi)))

@@ -118,7 +118,14 @@ def register(app: typer.Typer) -> None:
         """Virtual bench: predict the rig's log for a plan (or its calibration measurements) from the model and an error model."""
         import numpy as np
 
-        from hexaload.campaign.bench import details_path, load_bench, mechanism_for_plan, physical_rig, simulate, write_measurement
+        from hexaload.campaign.bench import (
+            details_path,
+            load_bench,
+            mechanism_for_plan,
+            physical_rig,
+            simulate,
+            write_measurement,
+        )
         from hexaload.campaign.correction import is_corrected_plan
         from hexaload.campaign.plan import read_plan
         from hexaload.campaign.plan_poses import read_plan_poses
@@ -339,7 +346,12 @@ def _simulate_calibration(poses: Path, out: Path, bench, seed: int, design: str 
     """``campaign simulate --poses``: the tracker's and the encoders' record of a pose table."""
     import numpy as np
 
-    from hexaload.campaign.bench import mechanism_for_file, physical_rig, simulate_calibration, write_calibration_measurement
+    from hexaload.campaign.bench import (
+        mechanism_for_file,
+        physical_rig,
+        simulate_calibration,
+        write_calibration_measurement,
+    )
     from hexaload.campaign.plan_poses import read_pose_table
     from hexaload.io.jsonio import read_json
     from hexaload.model import mechanism, parse_design
