@@ -102,6 +102,8 @@ WRITERS: dict[str, dict] = {
     "campaign extract": {"args": ["campaign", "extract", "--timeseries", "{measured}", "--channels", "{channels}", "--plan", "{plan}", "--out", "{out}"], "file": True},
     "campaign limits": {"args": ["campaign", "limits", "--plan", "{plan}", "--out", "{out}"], "file": False},
     "campaign correct": {"args": ["campaign", "correct", "--plan", "{plan}", "--measured", "{measured}", "--out", "{out}"], "file": True},
+    "rig plan-calibration": {"args": ["rig", "plan-calibration", "--design", "baseline", "--n", "7", "--candidates", "7", "--out", "{out}"], "file": True},
+    "rig identify": {"args": ["rig", "identify", "--measurements", "{measured}", "--design", "baseline", "--out", "{out}"], "file": True},
     "compare-optimizers": {"args": ["compare-optimizers", "--models", "{models}", "--out", "{out}", "--seeds", "1", "--pop", "8", "--gen", "1", "--methods", "spea2", "-q"], "file": False},
     "compare-posture": {"args": ["compare-posture", "--design", "baseline", "--out", "{out}", "--psi-step", "5", "--phi-step", "90", "-q"], "file": False},
     "compare-schemes": {"args": ["compare-schemes", "--run", "{run}", "--out", "{out}", "--top", "2"], "file": False},

@@ -117,6 +117,7 @@ def test_unwritable_or_impossible_places_are_refused(name, inputs, tmp_path):
         ("fit", "train"),
         ("campaign simulate", "plan"),
         ("campaign correct", "measured"),
+        ("rig identify", "measured"),
     ],
 )
 def test_out_that_is_or_holds_an_input_is_refused(name, where, inputs, tmp_path):
@@ -149,6 +150,8 @@ def test_out_inside_another_commands_run_folder_is_refused(inputs, tmp_path):
         (["workspace", "--design", "baseline", "--phi-step", "1e-6", "--out", "{tmp}/w"], "--phi-step"),
         (["tolerance", "--design", "baseline", "--n", "1000000000", "--out", "{tmp}/t"], "--n"),
         (["compare-posture", "--design", "baseline", "--psi-step", "1e-9", "--out", "{tmp}/c"], "psi"),
+        (["rig", "plan-calibration", "--design", "baseline", "--n", "1000000000", "--out", "{tmp}/p.csv"], "--n"),
+        (["rig", "plan-calibration", "--design", "baseline", "--candidates", "1000000000", "--out", "{tmp}/p.csv"], "--candidates"),
     ],
 )
 def test_oversize_options_are_refused_before_allocating(args, flag, inputs, tmp_path):

@@ -27,6 +27,8 @@ command line does. Result objects present themselves: ``figure()`` draws through
                                        Figure 3
 :mod:`~hexaload.studies.calibration`   :func:`calibrate`, :func:`score_rig`,
                                        :func:`write_calibration` — the rig defaults (SPEC §8)
+:mod:`~hexaload.studies.rig_calibration`  :func:`plan_calibration`, :func:`identify_rig` (and
+                                       their writers) — calibrating a built rig (SPEC §12)
 :mod:`~hexaload.studies.tolerance`     :func:`tolerance_study`, :func:`write_tolerance`
 :mod:`~hexaload.studies.reproduce`     :func:`reproduce` — the whole paper, stage by stage
 :mod:`~hexaload.studies.report`        :func:`html_report`, :func:`write_html_report` —
@@ -64,6 +66,10 @@ _LAZY = {
     "calibrate": "hexaload.studies.calibration",
     "score_rig": "hexaload.studies.calibration",
     "write_calibration": "hexaload.studies.calibration",
+    "plan_calibration": "hexaload.studies.rig_calibration",
+    "write_calibration_plan": "hexaload.studies.rig_calibration",
+    "identify_rig": "hexaload.studies.rig_calibration",
+    "write_identification": "hexaload.studies.rig_calibration",
     "tolerance_study": "hexaload.studies.tolerance",
     "write_tolerance": "hexaload.studies.tolerance",
     "reproduce": "hexaload.studies.reproduce",
