@@ -87,6 +87,21 @@ def test_explicit_joints_equal_to_the_layout_give_the_parametric_numbers():
     assert pb.flags == pa.flags
 
 
+def test_the_explorer_and_geometry_keep_a_rigs_measured_joints(tmp_path):
+    from hexaload.explorer.state import default_values, parse_inputs
+
+    m = mechanism(OPT, RIG)
+    built = _explicit(RIG, m.base_joints + 0.4, m.platform_joints - 0.2, [0.1] * 6)
+    inp = parse_inputs(default_values(OPT, built), base_rig=built)
+    assert inp.rig.joints == built.joints and inp.rig.leg_offsets == built.leg_offsets
+    (tmp_path / "built.toml").write_text(built.to_toml())
+    r = run_cli("geometry", "--design", "paper-optimum", "--rig", "built.toml", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    info = json.loads(r.stdout)
+    np.testing.assert_allclose(info["base_joints_mm"], m.base_joints + 0.4, atol=1e-6)
+    assert info["joints"].startswith("measured") and info["leg_offsets_mm"] == [0.1] * 6
+
+
 def test_measured_joints_change_indices_as_a_perturbed_mechanism_and_setpoints_as_the_formula():
     g = np.random.default_rng(4)
     db, da = 0.5 * g.standard_normal((6, 3)), 0.5 * g.standard_normal((6, 3))
