@@ -342,8 +342,8 @@ def identify_rig(measurements: str | Path, design, rig: Rig | None = None, *, tr
             "encoder_sigma_mm": check_real(encoder_sigma_mm or 0.0, "encoder_sigma_mm", 0.0, 100.0, unit="mm"),
         }
         if not any(v > 0 for v in noise.values()):
-            raise ValueError("tracker_sigma_mm, tracker_sigma_deg and encoder_sigma_mm are all 0: give a positive noise "
-                             "model, or none for an unweighted fit")
+            raise ValueError("tracker_sigma_mm=0, tracker_sigma_deg=0 and encoder_sigma_mm=0 is no noise model: give a "
+                             "positive sigma, or none of the three for an unweighted fit")
         sigma = idf.measurement_sigma(theta0, table.position, table.rotation, **noise)
         sigma = np.maximum(sigma, 1e-9)
     fit = idf.identify(table.position, table.rotation, table.readings, theta0, sigma=sigma)
