@@ -253,8 +253,9 @@ def test_zero_diameters_report_axis_distances_but_no_interference():
     for f in ("wsi_deg", "gsi_kn_per_um", "gli", "limit", "min_leg_clearance_mm"):
         assert getattr(base, f) == getattr(wide, f), f
     mech = mechanism(x)
-    rep = check_poses(mech, *loading_pose(mech, np.deg2rad(5.0), 0.3))
+    rep = check_poses(mech, *loading_pose(mech, np.deg2rad(5.0), 0.3), clearances_always=True)
     assert not rep.leg_interference.any() and rep.clearance.min() < 1000.0
+    assert np.isnan(check_poses(mech, *loading_pose(mech, 0.1, 0.3)).clearance).all()  # not asked: not computed
 
 
 # ---------------------------------------------------------------------------------------------

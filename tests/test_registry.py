@@ -20,7 +20,7 @@ from hexaload.model.vocabulary import (
 from tests.conftest import random_designs
 
 #: Fields of Indices that describe the WSI limit rather than being indices.
-LIMIT_FIELDS = {"limit", "limit_azimuth_deg", "limit_leg"}
+LIMIT_FIELDS = {"limit", "limit_azimuth_deg", "limit_leg", "limit_pair"}
 
 
 def test_every_index_field_is_declared_once():

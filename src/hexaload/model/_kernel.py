@@ -328,9 +328,15 @@ def _leg_k(P, li):
 def _lsi(P, V, length, nvec):
     """LSI = sum_i k_i (s_i . n)^2 in kN/um (k_i of the rig's leg model)."""
     total = 0.0
-    for i in range(6):
-        c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
-        total += _leg_k(P, length[i]) * c * c
+    if P[_HYD] > 0.0:
+        for i in range(6):
+            c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
+            total += _leg_k(P, length[i]) * c * c
+    else:
+        ea = P[_EA]
+        for i in range(6):
+            c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
+            total += ea / length[i] * c * c
     return total / _N_PER_MM_PER_KN_PER_UM
 
 
@@ -403,14 +409,15 @@ def _critical_load(EIb, EIr, c, b):
 
 @_jit
 def _buckling_table(P, nodes, values):
-    """The table that ranks the legs' critical loads: ``1 / sqrt(P_cr)`` (proportional to an
-    effective length) at the Chebyshev points in ``u = log(l - c)`` of the design's leg-length
-    interval (``nodes`` out: u; ``values`` out, N^-1/2). Returns the interval ``(lo, hi)`` in
-    ``l``, or ``(0, 0)`` when the leg sizes are not set. The interval runs from halfway between
-    the barrel's length and l_min to 5 % of the stroke beyond l_max. ``P_cr`` rises steeply as
-    the rod part shortens (the barrel takes over), hence the logarithm; the table is within
-    about 1e-3 of the root (measured 2e-3 at worst, with a barrel of 0.98 l_min) and only ranks
-    the candidates, whose margins :func:`_refined_margin` then takes from the exact root."""
+    """The table that ranks the legs' critical loads: the Chebyshev series of ``1 / sqrt(P_cr)``
+    (proportional to an effective length) in ``u = log(l - c)`` over the design's leg-length
+    interval, from its values at the Chebyshev-Lobatto points (``values`` out: the series'
+    coefficients; ``nodes[0:2]`` out: the interval's ends in u). Returns the interval ``(lo, hi)``
+    in ``l``, or ``(0, 0)`` when the leg sizes are not set. The interval runs from halfway
+    between the barrel's length and l_min to 5 % of the stroke beyond l_max. ``P_cr`` rises
+    steeply as the rod part shortens (the barrel takes over), hence the logarithm; the table is
+    within about 1e-3 of the root (measured 2e-3 at worst, with a barrel of 0.98 l_min) and only
+    ranks the candidates, whose margins :func:`_refined_margin` then takes from the exact root."""
     if not (P[_EIB] > 0.0 and P[_EIR] > 0.0):
         return 0.0, 0.0
     c = P[_C]
@@ -418,33 +425,35 @@ def _buckling_table(P, nodes, values):
     hi = P[_L0] + 1.05 * P[_STROKE]
     ul = math.log(lo - c)
     uh = math.log(hi - c)
-    n = nodes.size
+    n = values.size
+    q = np.empty(n)
     for j in range(n):
         u = 0.5 * (ul + uh) + 0.5 * (uh - ul) * math.cos(math.pi * j / (n - 1))
-        nodes[j] = u
-        values[j] = 1.0 / math.sqrt(_critical_load(P[_EIB], P[_EIR], c, math.exp(u)))
+        q[j] = 1.0 / math.sqrt(_critical_load(P[_EIB], P[_EIR], c, math.exp(u)))
+    for k in range(n):  # DCT-I: the interpolating series sum'' c_k T_k at the Lobatto points
+        acc = 0.0
+        for j in range(n):
+            w = 0.5 if (j == 0 or j == n - 1) else 1.0
+            acc += w * q[j] * math.cos(math.pi * j * k / (n - 1))
+        values[k] = 2.0 * acc / (n - 1) * (0.5 if (k == 0 or k == n - 1) else 1.0)
+    nodes[0] = ul
+    nodes[1] = uh
     return lo, hi
 
 
 @_jit
 def _critical_at(P, li, lo, hi, nodes, values):
-    """The table's ``P_cr`` of a leg of length ``li`` (clamped to the table's interval):
-    barycentric interpolation of ``1 / sqrt(P_cr)`` in ``log(l - c)`` (Chebyshev points of the
-    second kind, weights (-1)^j halved at the ends)."""
+    """The table's ``P_cr`` of a leg of length ``li`` (clamped to the table's interval): the
+    Chebyshev series of ``1 / sqrt(P_cr)`` in ``log(l - c)`` summed by Clenshaw's recurrence."""
     x = math.log(min(max(li, lo), hi) - P[_C])
-    n = nodes.size
-    num = 0.0
-    den = 0.0
-    for j in range(n):
-        d = x - nodes[j]
-        if d == 0.0:
-            return 1.0 / (values[j] * values[j])
-        w = (1.0 if j % 2 == 0 else -1.0) / d
-        if j == 0 or j == n - 1:
-            w *= 0.5
-        num += w * values[j]
-        den += w
-    q = num / den
+    t = (2.0 * x - nodes[0] - nodes[1]) / (nodes[1] - nodes[0])
+    b1 = 0.0
+    b2 = 0.0
+    for k in range(values.size - 1, 0, -1):
+        b0 = values[k] + 2.0 * t * b1 - b2
+        b2 = b1
+        b1 = b0
+    q = values[0] + t * b1 - b2
     return 1.0 / (q * q)
 
 
@@ -522,16 +531,22 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
 
 
 #: Layout of the clearance cache (per design): for each of the 72 pairs its segment distance
-#: when last computed, the drift then and the drift at which it must be looked at again; the
-#: joints A_1..A_6 and P of the last pose, the drift, the cutoff of the last call, a valid flag.
+#: when last computed, the sum of its two bodies' drifts then and the sum at which it must be
+#: looked at again; each body's drift; the unit leg vectors s_i, the joints A_i and P of the last
+#: pose; the cutoff of the last call and a valid flag.
 _CACHE_D = 0
 _CACHE_T = 72
 _CACHE_TRIG = 144
-_CACHE_POS = 216
-_CACHE_DRIFT = 237
-_CACHE_CUT = 238
-_CACHE_VALID = 239
-_CACHE_SIZE = 240
+_CACHE_BODY = 216  # 13 body drifts
+_CACHE_S = 229  # 6 x 3
+_CACHE_A = 247  # 6 x 3
+_CACHE_P = 265  # 3
+_CACHE_CUT = 268
+_CACHE_VALID = 269
+_CACHE_AXD = 270  # 21 axis pairs (15 leg pairs, 6 legs with the loading rod): distance,
+_CACHE_AXT = 291  # the drift sum then,
+_CACHE_AXTRIG = 312  # and the trigger
+_CACHE_SIZE = 333
 
 
 def _pair_bodies() -> tuple[np.ndarray, np.ndarray]:
@@ -575,61 +590,134 @@ def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
 
     Exact when it is below ``cutoff``; otherwise a value >= ``cutoff`` (inf, pair -1, when every
     pair was skipped). ``cache`` keeps each pair's distance from the pose where it was last
-    computed and the *drift* since: the sum over the poses evaluated of the largest move of a
-    joint A_i or of P. No point of a body moves more than twice that (a barrel's end moves by
-    c |ds| <= 2 |dA_i|, c < l_i), so no pair's distance falls by more than four times the drift,
-    and a pair whose clearance was ``e`` above the cutoff needs no look before the drift has grown
-    by ``e / 4`` (its trigger). Successive poses of a ring differ by a degree of azimuth, so at
-    most poses only the pairs near the smallest clearance are computed again. The triggers hold
-    while the cutoff does not grow (the callers' cutoffs are running minima; a larger one looks
-    at every pair again). ``seg`` is scratch (2, 7) for the two segments of a pair. Reset the
-    cache (``cache[_CACHE_VALID] = 0``) at each design.
+    computed, and each body's *drift*: the sum over the poses evaluated of the most any point of
+    the body moved (a barrel's, from B_i to its end: ``c |ds_i|``; a rod's: the larger of that and
+    ``|dA_i|``; the loading rod's: ``|dP|``, Q being fixed). No pair's distance falls by more than
+    the growth of its two bodies' drifts, so a pair whose clearance was ``e`` above the cutoff
+    needs no look before they have grown by ``e`` (its trigger). Successive poses of a ring
+    differ by a degree of azimuth, so at most poses only the pairs near the smallest clearance
+    are computed again. The triggers hold while the cutoff does not grow (the callers' cutoffs
+    are running minima; a larger one looks at every pair again). ``seg`` is scratch (2, 7) for
+    the two segments of a pair. Reset the cache (``cache[_CACHE_VALID] = 0``) at each design.
+    Pairs are looked at in two levels: the 21 pairs of leg axes (and of each axis with the loading
+    rod), whose distance less the larger radii bounds the clearances of their bodies, and the
+    body pairs of the groups that come close. With every diameter 0 the axis pairs are the answer
+    (the pair reported is then -1).
     """
-    # the drift since the last pose
+    c = P[_C]
     sl = P[_SL]
-    step = 0.0
-    for i in range(7):
-        d2 = 0.0
+    fresh = not (cache[_CACHE_VALID] > 0.0 and cutoff <= cache[_CACHE_CUT])
+    dp2 = 0.0
+    for k in range(3):
+        x = P[_Q0 + k] - sl * nvec[k]
+        dp2 += (x - cache[_CACHE_P + k]) * (x - cache[_CACHE_P + k])
+        cache[_CACHE_P + k] = x
+    if not fresh:
+        cache[_CACHE_BODY + 12] += math.sqrt(dp2)
+    for i in range(6):
+        ds2 = 0.0
+        da2 = 0.0
+        li = length[i]
         for k in range(3):
-            x = b[i, k] + V[i, k] if i < 6 else P[_Q0 + k] - sl * nvec[k]
-            o = _CACHE_POS + 3 * i + k
-            d2 += (x - cache[o]) * (x - cache[o])
-            cache[o] = x
-        step = max(step, d2)
-    if cache[_CACHE_VALID] > 0.0 and cutoff <= cache[_CACHE_CUT]:
-        cache[_CACHE_DRIFT] += math.sqrt(step)
-    else:  # a new design, or a larger cutoff: look at every pair
-        cache[_CACHE_DRIFT] = 0.0
+            sk = V[i, k] / li
+            ak = b[i, k] + V[i, k]
+            ds2 += (sk - cache[_CACHE_S + 3 * i + k]) * (sk - cache[_CACHE_S + 3 * i + k])
+            da2 += (ak - cache[_CACHE_A + 3 * i + k]) * (ak - cache[_CACHE_A + 3 * i + k])
+            cache[_CACHE_S + 3 * i + k] = sk
+            cache[_CACHE_A + 3 * i + k] = ak
+        if not fresh:
+            mb = c * math.sqrt(ds2)
+            cache[_CACHE_BODY + 2 * i] += mb
+            cache[_CACHE_BODY + 2 * i + 1] += max(mb, math.sqrt(da2))
+    if fresh:  # a new design, or a larger cutoff: look at every pair
         cache[_CACHE_VALID] = 1.0
+        for k in range(13):
+            cache[_CACHE_BODY + k] = 0.0
         for k in range(72):
             cache[_CACHE_D + k] = -math.inf
             cache[_CACHE_T + k] = 0.0
             cache[_CACHE_TRIG + k] = -math.inf
+        for k in range(21):
+            cache[_CACHE_AXD + k] = -math.inf
+            cache[_CACHE_AXT + k] = 0.0
+            cache[_CACHE_AXTRIG + k] = -math.inf
     cache[_CACHE_CUT] = cutoff
-    drift = cache[_CACHE_DRIFT]
-    radius = (P[_RB], P[_RR])
     best = math.inf
     kbest = -1
     s1 = seg[0]
     s2 = seg[1]
-    for k in range(72):
-        if drift < cache[_CACHE_TRIG + k]:
+    # Level 1: the 21 axis pairs, whose distances bound those of their bodies (the leg's barrel
+    # and rod make up its axis at a leg longer than its barrel: every pose that reaches here).
+    # With every diameter 0 they are the answer; otherwise a group of body pairs is looked at
+    # only where its axes come within the bodies' radii of the cutoff.
+    body = P[_BODY] > 0.0
+    rmax = max(P[_RB], P[_RR])
+    radius = (P[_RB], P[_RR])
+    for g in range(21):
+        if g < 15:
+            h = g
+            i = 0
+            while h >= 5 - i:
+                h -= 5 - i
+                i += 1
+            j = i + 1 + h
+            drift = cache[_CACHE_BODY + 2 * i + 1] + cache[_CACHE_BODY + 2 * j + 1]
+            reach = 2.0 * rmax
+        else:
+            i = g - 15
+            j = 6
+            drift = cache[_CACHE_BODY + 2 * i + 1] + cache[_CACHE_BODY + 12]
+            reach = rmax + P[_RL]
+        if drift < cache[_CACHE_AXTRIG + g]:
             continue
-        x = _PAIR_X[k]
-        y = _PAIR_Y[k]
-        radii = radius[x % 2] + (P[_RL] if y == 12 else radius[y % 2])
-        if cache[_CACHE_D + k] - 4.0 * (drift - cache[_CACHE_T + k]) - radii >= min(best, cutoff):
+        thr = min(best, cutoff)
+        bound = cache[_CACHE_AXD + g] - (drift - cache[_CACHE_AXT + g]) - reach
+        if bound >= thr:
             continue
-        _body_segment(P, b, V, length, nvec, x, s1)
-        _body_segment(P, b, V, length, nvec, y, s2)
+        # the leg's hull B_i -> B_i + max(1, c / l_i) V_i holds both its bodies (the barrel passes
+        # A_i only at a leg shorter than the barrel, never at a feasible pose)
+        hi = max(1.0, c / length[i])
+        for q in range(3):
+            s1[q] = b[i, q]
+            s1[3 + q] = hi * V[i, q]
+        if j < 6:
+            hj = max(1.0, c / length[j])
+            for q in range(3):
+                s2[q] = b[j, q]
+                s2[3 + q] = hj * V[j, q]
+        else:
+            _body_segment(P, b, V, length, nvec, 12, s2)
         d = _segment_distance(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5])
-        cache[_CACHE_D + k] = d
-        cache[_CACHE_T + k] = drift
-        cache[_CACHE_TRIG + k] = drift + 0.25 * (d - radii - cutoff)
-        d = d - radii
-        if d < best:
-            best = d
-            kbest = k
+        cache[_CACHE_AXD + g] = d
+        cache[_CACHE_AXT + g] = drift
+        cache[_CACHE_AXTRIG + g] = drift + (d - reach - cutoff)
+        if not body:
+            if d < best:
+                best = d
+            continue
+        if d - reach >= thr:
+            continue
+        # level 2: the group's body pairs
+        k0 = 4 * g if g < 15 else 60 + 2 * (g - 15)
+        for k in range(k0, k0 + (4 if g < 15 else 2)):
+            x = _PAIR_X[k]
+            y = _PAIR_Y[k]
+            drift = cache[_CACHE_BODY + x] + cache[_CACHE_BODY + y]
+            if drift < cache[_CACHE_TRIG + k]:
+                continue
+            radii = radius[x % 2] + (P[_RL] if y == 12 else radius[y % 2])
+            if cache[_CACHE_D + k] - (drift - cache[_CACHE_T + k]) - radii >= min(best, cutoff):
+                continue
+            _body_segment(P, b, V, length, nvec, x, s1)
+            _body_segment(P, b, V, length, nvec, y, s2)
+            d = _segment_distance(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5])
+            cache[_CACHE_D + k] = d
+            cache[_CACHE_T + k] = drift
+            cache[_CACHE_TRIG + k] = drift + (d - radii - cutoff)
+            d = d - radii
+            if d < best:
+                best = d
+                kbest = k
     return best, kbest
 
 
@@ -1265,8 +1353,13 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 def _leg_props(P, length, legk, pcr, lo, hi, nodes, values):
     """The legs' stiffnesses (N/mm) and, with leg sizes (``hi > lo``), their critical loads by
     the table (N) at a pose."""
-    for i in range(6):
-        legk[i] = _leg_k(P, length[i])
+    if P[_HYD] > 0.0:
+        for i in range(6):
+            legk[i] = _leg_k(P, length[i])
+    else:
+        ea = P[_EA]
+        for i in range(6):
+            legk[i] = ea / length[i]
     if hi > lo:
         for i in range(6):
             pcr[i] = _critical_at(P, length[i], lo, hi, nodes, values)
@@ -1339,7 +1432,10 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         n_eval = 1 if kr == 0 else nphi  # psi = 0 is the same pose at every azimuth
         nb = 0
         any_bad = False
-        for j in range(n_eval):
+        for jj in range(n_eval):
+            # every other ring backwards, so that successive poses stay a degree apart (the
+            # clearance cache); a pose's results do not depend on the order
+            j = jj if kr % 2 == 0 else n_eval - 1 - jj
             _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
             code, leg = _cheap(P, V, length, nvec)
             if code >= 0:
@@ -1688,7 +1784,8 @@ def segment_distance_batch(p1, u1, p2, u2):
 @_jit
 def clearance_batch(A, B, P, psi, phi, cutoff, clear, pair):
     """Smallest body-pair clearance (mm) and its pair at poses ``(psi, phi)`` (n, m) of n
-    designs, as the search computes it: exact below ``cutoff`` (pass inf for every pose)."""
+    designs, as the search computes it: exact below ``cutoff`` (pass inf for every pose); the pair
+    is -1 for a rig whose diameters are all 0."""
     sw = _scalar_work()
     V, RA, length, nvec, Rm, seg = sw[0], sw[1], sw[2], sw[3], sw[7], sw[9]
     for i in range(A.shape[0]):

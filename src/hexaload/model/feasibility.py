@@ -90,14 +90,18 @@ def inverse_condition(Jn) -> np.ndarray:
     return np.where(finite & (sv[..., 0] > 0), ratio, 0.0)
 
 
-def check_poses(mech: Mechanism, p, R) -> Feasibility:
-    """Check the constraints of SPEC §4 at poses ``(p, R)``.
+def check_poses(mech: Mechanism, p, R, *, clearances_always: bool = False) -> Feasibility:
+    """Check the constraints of SPEC §4 and §11.1 at poses ``(p, R)``.
 
     Parameters
     ----------
     mech : Mechanism
         Batch shape ``D``.
     p, R : array_like, shapes (D + P + (3,)), (D + P + (3, 3))
+    clearances_always : bool
+        Compute the 72 pair clearances also when no design of the batch has a body (they are
+        then the axes' distances, not a condition, and NaN unless asked for: they cost most of
+        this function's time).
 
     Returns
     -------
@@ -122,7 +126,10 @@ def check_poses(mech: Mechanism, p, R) -> Feasibility:
     Jn = normalised_jacobian(mech, jacobian(mech, p, R), pd)
     ratio = inverse_condition(Jn)
     singular = ~(ratio >= expand(mech.min_inverse_condition, mech, pd))
-    clear = clearances(mech, p, R)
+    if clearances_always or np.any(mech.has_body):
+        clear = clearances(mech, p, R)
+    else:
+        clear = np.full(length.shape[:-1] + (72,), np.nan)
     body = expand(np.asarray(mech.has_body), mech, pd)[..., None]
     with np.errstate(invalid="ignore"):
         touching = body & ~(clear >= expand(mech.leg_clearance, mech, pd)[..., None])

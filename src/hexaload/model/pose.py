@@ -180,7 +180,7 @@ def pose_state(mech: Mechanism, psi, phi) -> PoseState:
     if mech.batch_shape != ():
         raise ValueError(f"mech must be one design (batch shape ()), got batch shape {mech.batch_shape}")
     p, R = loading_pose(mech, float(psi), float(phi))
-    feas = check_poses(mech, p, R)
+    feas = check_poses(mech, p, R, clearances_always=True)
     a_world = p + world_platform_joints(mech, p, R)
     v = a_world - mech.base_joints
     length = np.linalg.norm(v, axis=-1)
