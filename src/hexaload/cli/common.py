@@ -92,6 +92,9 @@ PARAMETER_FLAGS: dict[str, str] = {
     "checkpoint_seconds": "--checkpoint-every",
     "scheduler": "--scheduler",
     "scheduler_file": "--scheduler-file",
+    "pose": "--pose",
+    "file_format": "--format",
+    "selected": "--selected",
 }
 
 _ASSIGN = re.compile(r"\b([a-z_][a-z0-9_]*)=(\S+?)(?=[\s),;]|$)")
