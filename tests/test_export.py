@@ -1,5 +1,6 @@
-"""``hexaload export`` (issues 18 and 21): glTF and STL round trips against the model, the MJCF
-through the command, and bad input refused at the boundary with nothing written."""
+"""``hexaload export`` (issues 18 and 21): glTF and STL round trips against the model and
+``hexaload pose``, the MJCF through the command, and bad input refused at the boundary with
+nothing written."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import pytest
 
 from hexaload.model import BUILTIN_DESIGNS, Design, Rig, loading_pose, mechanism
 from hexaload.model.kinematics import world_platform_joints
+from tests.conftest import run_cli
 from tests.hostile import assert_refused, cli
 
 trimesh = pytest.importorskip("trimesh")
@@ -102,6 +104,20 @@ def test_gltf_round_trip_matches_the_model(tmp_path, suffix):
         assert node_extras(scene, f"{leg}/barrel")["length_mm"] == pytest.approx(float(mech.barrel_length), abs=1e-9)
     np.testing.assert_allclose(node_matrix(scene, "specimen_joint")[:3, 3], ref["Q"], rtol=0, atol=1e-6)
     np.testing.assert_allclose(node_matrix(scene, "loading_rod")[:3, 3], ref["P"], rtol=0, atol=1e-6)
+    # the joint centres are those `hexaload pose` prints for the same design, rig and pose
+    proc = run_cli("pose", "--design", "paper-optimum", "--rig", rig_file, "--phi", phi, "--psi", psi, "--json",
+                   cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    pose = json.loads(proc.stdout)
+    for i in range(6):
+        np.testing.assert_allclose(node_matrix(scene, f"leg{i + 1}/u_joint")[:3, 3], pose["base_joints_mm"][i], atol=1e-6)
+        np.testing.assert_allclose(node_matrix(scene, f"leg{i + 1}/s_joint")[:3, 3], pose["platform_joints_mm"][i],
+                                   atol=1e-6)  # fmt: skip
+        np.testing.assert_allclose(node_extras(scene, f"leg{i + 1}/barrel")["end_mm"],
+                                   pose["bodies"][f"leg{i + 1}/barrel"]["end_mm"], atol=1e-6)  # fmt: skip
+    np.testing.assert_allclose(node_matrix(scene, "specimen_joint")[:3, 3], pose["specimen_point_mm"], atol=1e-6)
+    np.testing.assert_allclose(node_matrix(scene, "platform")[:3, 3], pose["position_mm"], atol=1e-6)
+    np.testing.assert_allclose(node_matrix(scene, "platform")[:3, :3], pose["rotation"], atol=1e-12)
     lo, hi = scene.bounds
     joints = np.vstack([ref["B"], ref["A"], ref["Q"][None]])
     assert np.all(joints >= lo) and np.all(joints <= hi)

@@ -8,12 +8,17 @@ connect-constraint forces lambda come from ONE linear solve of the equilibrium
 
 (B: MuJoCo's actuator moment matrix, J_eq: its equality-constraint Jacobian, qfrc_test: the
 specimen's reaction -f n applied at the model's site Q by mj_applyFT), not a settled simulation.
-u must equal hexaload's leg forces (``static_leg_forces``), and the force each rod puts on the
-platform at A_i (-lambda_i) must equal ``F_i s_i + G_i`` (``leg_weights``), both to 1e-6 of
-the largest leg force.
+u must equal hexaload's leg forces, as the library computes them (``static_leg_forces``, and
+``pose_state``, the function behind ``hexaload pose``, at every pose) and as
+``hexaload pose --json`` prints them (every sixth pose through the command's boundary in this
+process; the first pose of each design as a subprocess, the installed command), and
+the force each rod puts on the platform at A_i (-lambda_i) must equal ``F_i s_i + G_i``
+(``leg_weights``), all to 1e-6 of the largest leg force.
 """
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
@@ -23,14 +28,17 @@ mujoco = pytest.importorskip("mujoco")
 from hexaload.export import MIN_MASS, mjcf_model, rig_pose  # noqa: E402
 from hexaload.model import BUILTIN_DESIGNS, Design, Rig, check_poses, loading_pose, mechanism  # noqa: E402
 from hexaload.model.bodies import BODY_NAMES  # noqa: E402
+from hexaload.model.pose import pose_state  # noqa: E402
 from hexaload.model.statics import leg_weights, static_leg_forces  # noqa: E402
-from tests.conftest import random_designs  # noqa: E402
+from tests.conftest import random_designs, run_cli  # noqa: E402
+from tests.hostile import cli  # noqa: E402
 
 #: Heavy legs and platform, off-axis centres of mass, a tilted gravity (a rig on a slope), sized legs.
 HEAVY = dict(
     barrel_diameter=90.0, bore_diameter=60.0, rod_diameter=40.0, loading_rod_diameter=50.0,
     barrel_mass=40.0, rod_mass=15.0, barrel_com=170.0, rod_com=130.0, moving_mass=400.0,
     moving_com=(35.0, -20.0, 150.0), gravity=(1.2, -0.8, -9.7), test_force=12_000.0,
+    test_force_sense="both",
 )  # fmt: skip
 
 N_POSES = 30
@@ -89,22 +97,48 @@ def mujoco_statics(xml: str, force: float) -> dict[str, np.ndarray]:
     return {"u": x[: m.nu], "connect": x[m.nu :].reshape(6, 3), "residual": residual, "model": m, "data": d}
 
 
+def pose_json(design: Design, rig_file, phi: float, psi: float, *, subprocess: bool = False) -> dict:
+    """``hexaload pose --json`` of a design and rig file at ``(phi, psi)`` (deg)."""
+    args = ["pose", "--design", ",".join(repr(float(v)) for v in design.to_array()), "--rig", rig_file,
+            "--phi", repr(float(phi)), "--psi", repr(float(psi)), "--json"]  # fmt: skip
+    if subprocess:
+        proc = run_cli(*args, cwd=rig_file.parent)
+        assert proc.returncode == 0, proc.stderr
+        return json.loads(proc.stdout)
+    res = cli(*args)
+    assert res.code == 0, res.err
+    return json.loads(res.out)
+
+
 @pytest.mark.parametrize("label,x,side,seed", _designs(), ids=[c[0] for c in _designs()])
-def test_leg_forces_agree_with_mujoco(label, x, side, seed):
+def test_leg_forces_agree_with_mujoco(label, x, side, seed, tmp_path):
     rig = Rig(loading_side=side, **HEAVY)
+    rig_file = tmp_path / "rig.toml"
+    rig_file.write_text(rig.to_toml(), encoding="utf-8")
     design = Design.from_array(x)
     mech = mechanism(x, rig)
-    worst_u = worst_connect = 0.0
+    worst_u = worst_connect = worst_cli = 0.0
     for k, (phi, psi) in enumerate(feasible_poses(x, rig, seed=seed)):
         rp = rig_pose(design, rig, pose=(phi, psi))
         assert rp.feasible
-        force = rig.test_force if k % 2 == 0 else -rig.test_force  # push and pull
+        sense, force = ("push", rig.test_force) if k % 2 == 0 else ("pull", -rig.test_force)
         sol = mujoco_statics(mjcf_model(rp), force)
         F = static_leg_forces(mech, rp.position, rp.rotation, force)
         scale = np.abs(F).max()
         assert np.abs(sol["residual"]).max() < 1e-9 * scale
-        # the actuator forces are hexaload's leg forces (> 0 pushes the platform)
+        # the actuator forces are hexaload's leg forces (> 0 pushes the platform) ...
         err_u = np.abs(sol["u"] - F).max() / scale
+        # ... and those of `hexaload pose` (its function; its JSON every sixth pose), at the same pose
+        state = pose_state(mech, np.deg2rad(psi), np.deg2rad(phi))
+        forces = [state.leg_forces_n[sense]]
+        if k % 6 == 0:
+            doc = pose_json(design, rig_file, phi, psi, subprocess=k == 0)
+            np.testing.assert_allclose(doc["position_mm"], rp.position, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(doc["platform_joints_mm"], rp.platform_joints, rtol=0, atol=1e-9)
+            forces.append(np.array(doc["leg_forces_n"][sense]))
+        err_cli = max(np.abs(sol["u"] - f).max() / scale for f in forces)
+        assert err_cli < RTOL, (label, phi, psi, err_cli)
+        worst_cli = max(worst_cli, err_cli)
         # the force each rod puts on the platform at A_i: F_i s_i + G_i (the leg's weight there)
         G = leg_weights(mech, rp.position, rp.rotation)
         on_platform = F[:, None] * rp.axes + G
@@ -113,7 +147,7 @@ def test_leg_forces_agree_with_mujoco(label, x, side, seed):
         assert err_c < RTOL, (label, phi, psi, err_c)
         worst_u, worst_connect = max(worst_u, err_u), max(worst_connect, err_c)
     # the agreement is at rounding level, far inside the tolerance
-    assert worst_u < 1e-9 and worst_connect < 1e-9, (worst_u, worst_connect)
+    assert max(worst_u, worst_connect, worst_cli) < 1e-9, (worst_u, worst_connect, worst_cli)
 
 
 def test_the_model_is_the_rig_at_its_pose():
