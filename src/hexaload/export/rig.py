@@ -164,7 +164,7 @@ def rig_pose(design: Design, rig: Rig | None = None, *, pose: str | tuple[float,
     rig = Rig() if rig is None else rig
     if isinstance(pose, str):
         parsed = parse_pose(pose)
-        text = pose.strip()
+        text = POSE_HOME if parsed == POSE_HOME else ",".join(s.strip() for s in pose.split(","))
     else:
         parsed = parse_pose(",".join(repr(float(v)) for v in pose))
         text = f"{float(pose[0])!r},{float(pose[1])!r}"
