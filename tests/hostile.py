@@ -108,6 +108,7 @@ WRITERS: dict[str, dict] = {
     "design": {"args": ["design", "--study", "{study}", "--out", "{out}", "-q"], "file": False},
     "study init": {"args": ["study", "init", "--out", "{out}"], "file": True},
     "evaluate": {"args": ["evaluate", "--designs", "{designs}", "--out", "{out}", "-q"], "file": True},
+    "export": {"args": ["export", "--design", "baseline", "--format", "mjcf", "--out", "{out}"], "file": True},
     "fit": {"args": ["fit", "--train", "{train}", "--holdout", "{train}", "--out", "{out}", "--folds", "2", "-q"], "file": False},
     "optimize": {"args": ["optimize", "--models", "{models}", "--seed", "1", "--pop", "8", "--gen", "2", "--out", "{out}", "-q"], "file": False},
     "refine": {"args": ["refine", "--train", "{train}", "--rounds", "1", "--pop", "8", "--gen", "1", "--out", "{out}", "-q"], "file": False},
