@@ -7,7 +7,7 @@ its independent references. Everything here is single-threaded and evaluates one
 time, so a design's results never depend on the other designs of a batch.
 
 Per-design inputs are packed by :func:`pack_mechanism`: joints ``A`` and ``B`` of shape
-``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _CASES`` of ``P`` (n, 71).
+``(n, 6, 3)`` and the scalars of each design in the columns ``_L ... _EIR`` of ``P`` (n, 85).
 The arithmetic of the leg vectors and of the cheap tests follows the former numpy search
 operation for operation, so that its decisions (and hence the WSI) are reproduced bit for bit.
 
@@ -82,7 +82,28 @@ _MASS = 32  # 1.0 when any mass is set
 _SENSE = 33  # test_force_sense: 0 push, 1 pull, 2 both
 _NCASE = 34  # load cases of the weight searched (1, or 6 on the sector with loads off the symmetry)
 _CASES = 35  # case k: gravity (3) and moving centre of mass (3) at _CASES + 6 k
-_NP = _CASES + 36
+_HYD = 71  # 1.0 for leg_model = "hydraulic"
+_E = 72  # Young's modulus, N/mm^2
+_CJ = 73  # compliance of both joints in series, mm/N (0: rigid)
+_BETA = 74  # oil bulk modulus, N/mm^2
+_V0 = 75  # dead volume per chamber, mm^3
+_STROKE = 76  # stroke, mm
+_L0 = 77  # l_min, mm (exact; _LMIN holds it with the tolerance of the length test)
+_AB = 78  # barrel wall, rod, piston and annulus areas, mm^2
+_AR = 79
+_AP = 80
+_AA = 81
+_SERIES = 82  # loading rod and load cell compliance in series, mm/N
+_EIB = 83  # bending rigidities of barrel and rod, N mm^2 (both > 0: buckling is computed)
+_EIR = 84
+_NCHEB = 16  # Chebyshev nodes of the table that ranks the legs' P_cr (built per design)
+_NCAND = 16  # (pose, leg) candidates of the least buckling margin refined by the exact root
+_NP = 85
+
+#: Columns of the float output of :func:`indices_batch` beyond the SPEC §5a and §11.1-11.2 ones:
+#: min axial stiffness at Q (kN/um) and min buckling margin.
+_OUT_AXIAL = 9
+_OUT_MARGIN = 10
 #: The symmetry group of the joint layout (SPEC §1): rotations by -120 k deg about e_z, and those
 #: followed by the mirror y -> -y. The configuration at azimuth +/-phi + 120 k is the one at phi
 #: moved by such a map, so the weight of a load (g, c_m) there acts as the weight of the load
@@ -100,11 +121,13 @@ _NOHOME = 7  # LIMIT_NAMES index of "no_home_pose"
 _BARREL = 8  # LIMIT_NAMES index of "barrel_too_long"
 _NESTING = 9  # LIMIT_NAMES index of "diameters_not_nested"
 _SENSES = {"push": 0.0, "pull": 1.0, "both": 2.0}
+_ONES6 = np.ones(6)
+_NAN6 = np.full(6, np.nan)
 
 #: Columns of the float output of :func:`indices_batch`: WSI (rad), GSI (kN/um), GLI, peak leg
 #: force (N), min LSI (kN/um), min inverse condition, min leg clearance (mm), peak push and
-#: peak pull force (N).
-N_FLOAT_OUT = 9
+#: peak pull force (N), min axial stiffness at Q (kN/um), min buckling margin.
+N_FLOAT_OUT = 11
 #: Columns of the integer output: limit code, index of the limit azimuth, limit leg, limit
 #: body pair (-1 when the limit is not ``leg_interference``).
 N_INT_OUT = 4
@@ -133,7 +156,7 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     -------
     A, B : ndarray, shape (n, 6, 3)
         Platform joints (moving frame) and base joints.
-    P : ndarray, shape (n, 71)
+    P : ndarray, shape (n, 85)
         Per-design scalars (see the module constants). One load case (``_NCASE``): the caller
         sets 6 for a design searched on the sector whose loads break the symmetry.
     """
@@ -176,8 +199,32 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     g = np.reshape(mech.gravity, (-1, 3))
     c = np.reshape(mech.moving_com, (-1, 3))
     for k, T in enumerate(_SYMMETRY_MAPS):
-        P[:, _CASES + 6 * k : _CASES + 6 * k + 3] = g @ T.T
-        P[:, _CASES + 6 * k + 3 : _CASES + 6 * k + 6] = c @ T.T
+        for r in range(3):  # elementwise, not a matmul, whose rounding would depend on the batch size
+            o = _CASES + 6 * k + r
+            P[:, o] = T[r, 0] * g[:, 0] + T[r, 1] * g[:, 1] + T[r, 2] * g[:, 2]
+            P[:, o + 3] = T[r, 0] * c[:, 0] + T[r, 1] * c[:, 1] + T[r, 2] * c[:, 2]
+    # stiffness as the specimen sees it and buckling (SPEC §11.3-11.4)
+    from hexaload.model.legs import leg_sections, series_compliance
+
+    sec = {k: flat(v) for k, v in leg_sections(mech).items()}
+    P[:, _HYD] = 1.0 if mech.leg_model == "hydraulic" else 0.0
+    P[:, _E] = flat(mech.rig_value("youngs_modulus"))
+    joints = np.zeros(L.size)
+    for name in ("u_joint_stiffness", "s_joint_stiffness"):
+        k_ = flat(mech.rig_value(name)) * _N_PER_MM_PER_KN_PER_UM
+        joints += np.where(k_ > 0, 1.0 / np.where(k_ > 0, k_, 1.0), 0.0)
+    P[:, _CJ] = joints
+    P[:, _BETA] = flat(mech.rig_value("oil_bulk_modulus"))
+    P[:, _V0] = flat(mech.rig_value("dead_volume"))
+    P[:, _STROKE] = flat(mech.designs[..., 4])
+    P[:, _L0] = flat(mech.l_min)
+    P[:, _AB] = sec["A_b"]
+    P[:, _AR] = sec["A_r"]
+    P[:, _AP] = sec["A_p"]
+    P[:, _AA] = sec["A_a"]
+    P[:, _SERIES] = flat(series_compliance(mech))
+    P[:, _EIB] = sec["EI_b"]
+    P[:, _EIR] = sec["EI_r"]
     A = np.ascontiguousarray(np.reshape(mech.platform_joints, (-1, 6, 3)), dtype=float)
     B = np.ascontiguousarray(np.reshape(mech.base_joints, (-1, 6, 3)), dtype=float)
     return A, B, P
@@ -264,14 +311,170 @@ def _cheap(P, V, length, nvec):
 
 
 @_jit
+def _leg_k(P, li):
+    """Axial stiffness of a leg of length ``li`` under the rig's leg model, N/mm (SPEC §11.3)."""
+    if not (P[_HYD] > 0.0):
+        return P[_EA] / li
+    c = P[_C]
+    E = P[_E]
+    x = li - P[_L0]
+    Ap = P[_AP]
+    Aa = P[_AA]
+    koil = P[_BETA] * (Ap * Ap / (Ap * x + P[_V0]) + Aa * Aa / (Aa * (P[_STROKE] - x) + P[_V0]))
+    return 1.0 / (c / (E * P[_AB]) + (li - c) / (E * P[_AR]) + 1.0 / koil + P[_CJ])
+
+
+@_jit
 def _lsi(P, V, length, nvec):
-    """LSI = sum_i (EA / l_i) (s_i . n)^2 in kN/um."""
-    ea = P[_EA]
+    """LSI = sum_i k_i (s_i . n)^2 in kN/um (k_i of the rig's leg model)."""
     total = 0.0
     for i in range(6):
         c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
-        total += ea / length[i] * c * c
+        total += _leg_k(P, length[i]) * c * c
     return total / _N_PER_MM_PER_KN_PER_UM
+
+
+@_jit
+def _buckling_g(lam, alpha, beta, isb, isr):
+    """The pole-free buckling function of SPEC §11.4 divided by lam = sqrt(P)."""
+    return math.sin(alpha * lam) * math.cos(beta * lam) * isr + math.sin(beta * lam) * math.cos(alpha * lam) * isb
+
+
+@_jit
+def _critical_load(EIb, EIr, c, b):
+    """Euler load of a pinned-pinned stepped column (barrel c, EIb; rod b, EIr), N.
+
+    The smallest root of the pole-free form in lam = sqrt(P), which lies in
+    ``[pi sqrt(EI_min) / l, pi sqrt(EI_max) / l]``: scanned there in steps of an eighth of the
+    half-period ``pi / (alpha + beta)`` of its fastest term to the first sign change, then
+    refined by the Illinois variant of regula falsi. A uniform column gives pi^2 EI / l^2.
+    """
+    l_ = c + b
+    if EIb == EIr:
+        return math.pi * math.pi * EIb / (l_ * l_)
+    sb = math.sqrt(EIb)
+    sr = math.sqrt(EIr)
+    alpha = c / sb
+    beta = b / sr
+    isb = 1.0 / sb
+    isr = 1.0 / sr
+    lam = math.pi * min(sb, sr) / l_ * (1.0 - 1e-9)
+    top = math.pi * max(sb, sr) / l_ * (1.0 + 1e-9)
+    h = math.pi / (8.0 * (alpha + beta))
+    a = lam
+    fa = _buckling_g(a, alpha, beta, isb, isr)
+    bb = top
+    fb = _buckling_g(top, alpha, beta, isb, isr)
+    while lam < top:
+        nxt = min(lam + h, top)
+        fn = _buckling_g(nxt, alpha, beta, isb, isr)
+        if fn <= 0.0:
+            bb = nxt
+            fb = fn
+            break
+        lam = nxt
+        a = lam
+        fa = fn
+    if fb == 0.0:
+        return bb * bb
+    side = 0
+    x = bb
+    for _ in range(200):
+        x_new = (a * fb - bb * fa) / (fb - fa)
+        fx = _buckling_g(x_new, alpha, beta, isb, isr)
+        done = abs(x_new - x) <= 1e-15 * x_new
+        x = x_new
+        if fx == 0.0 or done:
+            break
+        if fx > 0.0:
+            a = x
+            fa = fx
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        else:
+            bb = x
+            fb = fx
+            if side == -1:
+                fa *= 0.5
+            side = -1
+    return x * x
+
+
+@_jit
+def _buckling_table(P, nodes, values):
+    """The table that ranks the legs' critical loads: ``1 / sqrt(P_cr)`` (proportional to an
+    effective length) at the Chebyshev points in ``u = log(l - c)`` of the design's leg-length
+    interval (``nodes`` out: u; ``values`` out, N^-1/2). Returns the interval ``(lo, hi)`` in
+    ``l``, or ``(0, 0)`` when the leg sizes are not set. The interval runs from halfway between
+    the barrel's length and l_min to 5 % of the stroke beyond l_max. ``P_cr`` rises steeply as
+    the rod part shortens (the barrel takes over), hence the logarithm; the table is within
+    about 1e-3 of the root (measured 2e-3 at worst, with a barrel of 0.98 l_min) and only ranks
+    the candidates, whose margins :func:`_refined_margin` then takes from the exact root."""
+    if not (P[_EIB] > 0.0 and P[_EIR] > 0.0):
+        return 0.0, 0.0
+    c = P[_C]
+    lo = 0.5 * (c + P[_L0])
+    hi = P[_L0] + 1.05 * P[_STROKE]
+    ul = math.log(lo - c)
+    uh = math.log(hi - c)
+    n = nodes.size
+    for j in range(n):
+        u = 0.5 * (ul + uh) + 0.5 * (uh - ul) * math.cos(math.pi * j / (n - 1))
+        nodes[j] = u
+        values[j] = 1.0 / math.sqrt(_critical_load(P[_EIB], P[_EIR], c, math.exp(u)))
+    return lo, hi
+
+
+@_jit
+def _critical_at(P, li, lo, hi, nodes, values):
+    """The table's ``P_cr`` of a leg of length ``li`` (clamped to the table's interval):
+    barycentric interpolation of ``1 / sqrt(P_cr)`` in ``log(l - c)`` (Chebyshev points of the
+    second kind, weights (-1)^j halved at the ends)."""
+    x = math.log(min(max(li, lo), hi) - P[_C])
+    n = nodes.size
+    num = 0.0
+    den = 0.0
+    for j in range(n):
+        d = x - nodes[j]
+        if d == 0.0:
+            return 1.0 / (values[j] * values[j])
+        w = (1.0 if j % 2 == 0 else -1.0) / d
+        if j == 0 or j == n - 1:
+            w *= 0.5
+        num += w * values[j]
+        den += w
+    q = num / den
+    return 1.0 / (q * q)
+
+
+@_jit
+def _push_candidate(cand, m, li, F):
+    """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
+    leg length, leg force; unused rows hold inf)."""
+    worst = 0
+    for k in range(1, cand.shape[0]):
+        if cand[k, 0] > cand[worst, 0]:
+            worst = k
+    if m < cand[worst, 0]:
+        cand[worst, 0] = m
+        cand[worst, 1] = li
+        cand[worst, 2] = F
+
+
+@_jit
+def _refined_margin(P, cand):
+    """The least buckling margin of the candidates by the exact root (NaN without any)."""
+    best = math.inf
+    for k in range(cand.shape[0]):
+        if not (cand[k, 0] < math.inf):
+            continue
+        if not (cand[k, 2] < math.inf):  # a pose whose Jacobian cannot be inverted
+            best = 0.0
+            continue
+        li = cand[k, 1]
+        best = min(best, _critical_load(P[_EIB], P[_EIR], P[_C], li - P[_C]) / cand[k, 2])
+    return best if best < math.inf else math.nan
 
 
 @_jit
@@ -318,93 +521,125 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     return d
 
 
+#: Layout of the clearance cache (per design): for each of the 72 pairs its segment distance
+#: when last computed, the drift then and the drift at which it must be looked at again; the
+#: joints A_1..A_6 and P of the last pose, the drift, the cutoff of the last call, a valid flag.
+_CACHE_D = 0
+_CACHE_T = 72
+_CACHE_TRIG = 144
+_CACHE_POS = 216
+_CACHE_DRIFT = 237
+_CACHE_CUT = 238
+_CACHE_VALID = 239
+_CACHE_SIZE = 240
+
+
+def _pair_bodies() -> tuple[np.ndarray, np.ndarray]:
+    from hexaload.model.bodies import PAIRS
+
+    return np.ascontiguousarray(PAIRS[:, 0]), np.ascontiguousarray(PAIRS[:, 1])
+
+
+#: The two bodies of each pair (:data:`hexaload.model.bodies.PAIRS`), as compiled constants.
+_PAIR_X, _PAIR_Y = _pair_bodies()
+
+
 @_jit
-def _clearance(P, b, V, length, nvec, cutoff, seg):
+def _body_segment(P, b, V, length, nvec, x, out):
+    """Start (``out[0:3]``) and direction (``out[3:6]``) of body ``x`` (0..12) at the pose whose
+    legs are in ``V``; returns its radius."""
+    if x == 12:
+        sl = P[_SL]
+        for k in range(3):
+            u = sl * nvec[k]
+            out[k] = P[_Q0 + k] - u  # P
+            out[3 + k] = u  # Q - P
+        return P[_RL]
+    i = x // 2
+    f = P[_C] / length[i]
+    if x % 2 == 0:
+        for k in range(3):
+            out[k] = b[i, k]
+            out[3 + k] = f * V[i, k]
+        return P[_RB]
+    for k in range(3):
+        out[k] = b[i, k] + f * V[i, k]
+        out[3 + k] = V[i, k] - f * V[i, k]
+    return P[_RR]
+
+
+@_jit
+def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
     """Smallest clearance (mm) of the 72 body pairs at the pose whose legs are in ``V`` and the
     pair (0..71) where it occurs, in the pair order of :mod:`hexaload.model.bodies`.
 
     Exact when it is below ``cutoff``; otherwise a value >= ``cutoff`` (inf, pair -1, when every
-    pair was skipped): a pair of legs (or a leg and the loading rod) is skipped when the
-    distance of their whole axes, less the larger radii, is not below the smallest clearance
-    found so far nor below ``cutoff``. ``seg`` is scratch (13, 7): start, direction, radius;
-    row 13 holds the hull factors.
+    pair was skipped). ``cache`` keeps each pair's distance from the pose where it was last
+    computed and the *drift* since: the sum over the poses evaluated of the largest move of a
+    joint A_i or of P. No point of a body moves more than twice that (a barrel's end moves by
+    c |ds| <= 2 |dA_i|, c < l_i), so no pair's distance falls by more than four times the drift,
+    and a pair whose clearance was ``e`` above the cutoff needs no look before the drift has grown
+    by ``e / 4`` (its trigger). Successive poses of a ring differ by a degree of azimuth, so at
+    most poses only the pairs near the smallest clearance are computed again. The triggers hold
+    while the cutoff does not grow (the callers' cutoffs are running minima; a larger one looks
+    at every pair again). ``seg`` is scratch (2, 7) for the two segments of a pair. Reset the
+    cache (``cache[_CACHE_VALID] = 0``) at each design.
     """
-    hull = seg[13]
-    c = P[_C]
-    rb = P[_RB]
-    rr = P[_RR]
-    rl = P[_RL]
-    rmax = max(rb, rr)
-    for i in range(6):
-        f = c / length[i]
-        for k in range(3):
-            seg[2 * i, k] = b[i, k]
-            seg[2 * i, 3 + k] = f * V[i, k]
-            seg[2 * i + 1, k] = b[i, k] + f * V[i, k]
-            seg[2 * i + 1, 3 + k] = V[i, k] - f * V[i, k]
-        seg[2 * i, 6] = rb
-        seg[2 * i + 1, 6] = rr
-        # the leg's hull segment B_i -> B_i + max(1, c / l_i) V_i holds both bodies' segments
-        # (the barrel passes A_i only at a leg shorter than the barrel, never at a feasible pose)
-        hull[i] = max(1.0, f)
+    # the drift since the last pose
     sl = P[_SL]
-    for k in range(3):
-        u = sl * nvec[k]
-        seg[12, k] = P[_Q0 + k] - u  # P
-        seg[12, 3 + k] = u  # Q - P
-    seg[12, 6] = rl
+    step = 0.0
+    for i in range(7):
+        d2 = 0.0
+        for k in range(3):
+            x = b[i, k] + V[i, k] if i < 6 else P[_Q0 + k] - sl * nvec[k]
+            o = _CACHE_POS + 3 * i + k
+            d2 += (x - cache[o]) * (x - cache[o])
+            cache[o] = x
+        step = max(step, d2)
+    if cache[_CACHE_VALID] > 0.0 and cutoff <= cache[_CACHE_CUT]:
+        cache[_CACHE_DRIFT] += math.sqrt(step)
+    else:  # a new design, or a larger cutoff: look at every pair
+        cache[_CACHE_DRIFT] = 0.0
+        cache[_CACHE_VALID] = 1.0
+        for k in range(72):
+            cache[_CACHE_D + k] = -math.inf
+            cache[_CACHE_T + k] = 0.0
+            cache[_CACHE_TRIG + k] = -math.inf
+    cache[_CACHE_CUT] = cutoff
+    drift = cache[_CACHE_DRIFT]
+    radius = (P[_RB], P[_RR])
     best = math.inf
     kbest = -1
-    k = 0
-    for i in range(6):
-        for j in range(i + 1, 6):
-            lim = min(best, cutoff)
-            hi = hull[i]
-            hj = hull[j]
-            axes = _segment_distance(
-                b[i, 0], b[i, 1], b[i, 2], hi * V[i, 0], hi * V[i, 1], hi * V[i, 2],
-                b[j, 0], b[j, 1], b[j, 2], hj * V[j, 0], hj * V[j, 1], hj * V[j, 2],
-            )
-            if axes - 2.0 * rmax < lim:
-                for q in range(4):
-                    x = 2 * i + q // 2
-                    y = 2 * j + q % 2
-                    d = _segment_distance(
-                        seg[x, 0], seg[x, 1], seg[x, 2], seg[x, 3], seg[x, 4], seg[x, 5],
-                        seg[y, 0], seg[y, 1], seg[y, 2], seg[y, 3], seg[y, 4], seg[y, 5],
-                    ) - seg[x, 6] - seg[y, 6]
-                    if d < best:
-                        best = d
-                        kbest = k + q
-            k += 4
-    for i in range(6):
-        lim = min(best, cutoff)
-        hi = hull[i]
-        axes = _segment_distance(
-            b[i, 0], b[i, 1], b[i, 2], hi * V[i, 0], hi * V[i, 1], hi * V[i, 2],
-            seg[12, 0], seg[12, 1], seg[12, 2], seg[12, 3], seg[12, 4], seg[12, 5],
-        )
-        if axes - rmax - rl < lim:
-            for q in range(2):
-                x = 2 * i + q
-                d = _segment_distance(
-                    seg[x, 0], seg[x, 1], seg[x, 2], seg[x, 3], seg[x, 4], seg[x, 5],
-                    seg[12, 0], seg[12, 1], seg[12, 2], seg[12, 3], seg[12, 4], seg[12, 5],
-                ) - seg[x, 6] - rl
-                if d < best:
-                    best = d
-                    kbest = k + q
-        k += 2
+    s1 = seg[0]
+    s2 = seg[1]
+    for k in range(72):
+        if drift < cache[_CACHE_TRIG + k]:
+            continue
+        x = _PAIR_X[k]
+        y = _PAIR_Y[k]
+        radii = radius[x % 2] + (P[_RL] if y == 12 else radius[y % 2])
+        if cache[_CACHE_D + k] - 4.0 * (drift - cache[_CACHE_T + k]) - radii >= min(best, cutoff):
+            continue
+        _body_segment(P, b, V, length, nvec, x, s1)
+        _body_segment(P, b, V, length, nvec, y, s2)
+        d = _segment_distance(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5])
+        cache[_CACHE_D + k] = d
+        cache[_CACHE_T + k] = drift
+        cache[_CACHE_TRIG + k] = drift + 0.25 * (d - radii - cutoff)
+        d = d - radii
+        if d < best:
+            best = d
+            kbest = k
     return best, kbest
 
 
 @_jit
-def _interferes(P, b, V, length, nvec, seg):
+def _interferes(P, b, V, length, nvec, seg, cache):
     """Interference test of a pose (SPEC §11.1): ``(True, pair)`` when a clearance is below
     ``leg_clearance`` on a rig with a body; ``(False, -1)`` otherwise."""
     if not (P[_BODY] > 0.0):
         return False, -1
-    cl, kp = _clearance(P, b, V, length, nvec, P[_CLEAR], seg)
+    cl, kp = _clearance(P, b, V, length, nvec, P[_CLEAR], seg, cache)
     if not (cl >= P[_CLEAR]):
         return True, kp
     return False, -1
@@ -413,8 +648,12 @@ def _interferes(P, b, V, length, nvec, seg):
 @_jit
 def _gravity(P, V, RA, length, Rm, wg):
     """The weight wrench ``W_g`` on the platform (SPEC §11.2) of each load case into the rows of
-    ``wg`` (6, 6) (N, N mm about P); zeros without masses. Case k has gravity and centre of mass
-    ``P[_CASES + 6 k : _CASES + 6 k + 6]``; the first case is the rig's own."""
+    ``wg`` (9, 6) (N, N mm about P; rows 6-8 scratch); zeros without masses. Case k has gravity
+    and centre of mass ``P[_CASES + 6 k : _CASES + 6 k + 6]``; the first case is the rig's own.
+
+    The legs' weights are linear in g: ``sum_i G_i = A g`` and ``sum_i (R a_i) x G_i = B g`` with
+    ``A = sum_i M_i``, ``B = sum_i [R a_i]_x M_i`` and ``M_i = m_r I + coef_i (I - s_i s_i^T)``;
+    with several load cases A and B are formed once per pose."""
     ncase = int(P[_NCASE])
     for q in range(ncase):
         for k in range(6):
@@ -425,6 +664,33 @@ def _gravity(P, V, RA, length, Rm, wg):
     mb_cb = P[_MB] * P[_CB]
     mr = P[_MR]
     mr_cr = mr * P[_CR]
+    if ncase == 1:
+        _gravity_case(P, V, RA, length, Rm, wg, 0, m, mb_cb, mr, mr_cr)
+        return
+    # A in wg[6:9, 0:3] and B in wg[6:9, 3:6] (the rows below the load cases are scratch)
+    for r in range(6, 9):
+        for c in range(6):
+            wg[r, c] = 0.0
+    for i in range(6):
+        li = length[i]
+        sv0 = V[i, 0] / li
+        sv1 = V[i, 1] / li
+        sv2 = V[i, 2] / li
+        coef = (mb_cb - mr_cr) / li
+        a0 = RA[i, 0]
+        a1 = RA[i, 1]
+        a2 = RA[i, 2]
+        for c in range(3):
+            sc = sv0 if c == 0 else (sv1 if c == 1 else sv2)
+            m0c = (mr + coef if c == 0 else 0.0) - coef * sv0 * sc
+            m1c = (mr + coef if c == 1 else 0.0) - coef * sv1 * sc
+            m2c = (mr + coef if c == 2 else 0.0) - coef * sv2 * sc
+            wg[6, c] += m0c
+            wg[7, c] += m1c
+            wg[8, c] += m2c
+            wg[6, 3 + c] += a1 * m2c - a2 * m1c
+            wg[7, 3 + c] += a2 * m0c - a0 * m2c
+            wg[8, 3 + c] += a0 * m1c - a1 * m0c
     for q in range(ncase):
         o = _CASES + 6 * q
         g0 = P[o]
@@ -436,31 +702,52 @@ def _gravity(P, V, RA, length, Rm, wg):
         f0 = m * g0
         f1 = m * g1
         f2 = m * g2
-        m0 = c1 * f2 - c2 * f1
-        m1 = c2 * f0 - c0 * f2
-        m2 = c0 * f1 - c1 * f0
-        for i in range(6):
-            li = length[i]
-            s0 = V[i, 0] / li
-            s1 = V[i, 1] / li
-            s2 = V[i, 2] / li
-            coef = (mb_cb - mr_cr) / li
-            gs = g0 * s0 + g1 * s1 + g2 * s2
-            G0 = mr * g0 + coef * (g0 - gs * s0)
-            G1 = mr * g1 + coef * (g1 - gs * s1)
-            G2 = mr * g2 + coef * (g2 - gs * s2)
-            f0 += G0
-            f1 += G1
-            f2 += G2
-            m0 += RA[i, 1] * G2 - RA[i, 2] * G1
-            m1 += RA[i, 2] * G0 - RA[i, 0] * G2
-            m2 += RA[i, 0] * G1 - RA[i, 1] * G0
-        wg[q, 0] = f0
-        wg[q, 1] = f1
-        wg[q, 2] = f2
-        wg[q, 3] = m0
-        wg[q, 4] = m1
-        wg[q, 5] = m2
+        wg[q, 0] = f0 + wg[6, 0] * g0 + wg[6, 1] * g1 + wg[6, 2] * g2
+        wg[q, 1] = f1 + wg[7, 0] * g0 + wg[7, 1] * g1 + wg[7, 2] * g2
+        wg[q, 2] = f2 + wg[8, 0] * g0 + wg[8, 1] * g1 + wg[8, 2] * g2
+        wg[q, 3] = c1 * f2 - c2 * f1 + wg[6, 3] * g0 + wg[6, 4] * g1 + wg[6, 5] * g2
+        wg[q, 4] = c2 * f0 - c0 * f2 + wg[7, 3] * g0 + wg[7, 4] * g1 + wg[7, 5] * g2
+        wg[q, 5] = c0 * f1 - c1 * f0 + wg[8, 3] * g0 + wg[8, 4] * g1 + wg[8, 5] * g2
+
+
+@_jit
+def _gravity_case(P, V, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
+    """``W_g`` of load case ``q`` leg by leg (one case: fewer operations than forming A and B)."""
+    o = _CASES + 6 * q
+    g0 = P[o]
+    g1 = P[o + 1]
+    g2 = P[o + 2]
+    c0 = Rm[0, 0] * P[o + 3] + Rm[0, 1] * P[o + 4] + Rm[0, 2] * P[o + 5]
+    c1 = Rm[1, 0] * P[o + 3] + Rm[1, 1] * P[o + 4] + Rm[1, 2] * P[o + 5]
+    c2 = Rm[2, 0] * P[o + 3] + Rm[2, 1] * P[o + 4] + Rm[2, 2] * P[o + 5]
+    f0 = m * g0
+    f1 = m * g1
+    f2 = m * g2
+    m0 = c1 * f2 - c2 * f1
+    m1 = c2 * f0 - c0 * f2
+    m2 = c0 * f1 - c1 * f0
+    for i in range(6):
+        li = length[i]
+        s0 = V[i, 0] / li
+        s1 = V[i, 1] / li
+        s2 = V[i, 2] / li
+        coef = (mb_cb - mr_cr) / li
+        gs = g0 * s0 + g1 * s1 + g2 * s2
+        G0 = mr * g0 + coef * (g0 - gs * s0)
+        G1 = mr * g1 + coef * (g1 - gs * s1)
+        G2 = mr * g2 + coef * (g2 - gs * s2)
+        f0 += G0
+        f1 += G1
+        f2 += G2
+        m0 += RA[i, 1] * G2 - RA[i, 2] * G1
+        m1 += RA[i, 2] * G0 - RA[i, 0] * G2
+        m2 += RA[i, 0] * G1 - RA[i, 1] * G0
+    wg[q, 0] = f0
+    wg[q, 1] = f1
+    wg[q, 2] = f2
+    wg[q, 3] = m0
+    wg[q, 4] = m1
+    wg[q, 5] = m2
 
 
 @_jit
@@ -575,19 +862,42 @@ def _batch_alloc(m):
         np.empty(m),  # max |F_i| out with the test force and gravity
         np.empty(m),  # max(0, max F_i) out: the largest push
         np.empty(m),  # max(0, max -F_i) out: the largest pull
-        np.zeros(1, dtype=np.int64),  # load cases held in y2
+        np.zeros(2, dtype=np.int64),  # load cases held in y2; 1 when P_cr and lengths are held
+        np.ones((6, m)),  # leg axial stiffnesses k_i, N/mm
+        np.full((6, m), np.nan),  # P_cr of each leg, N (NaN: leg sizes not set)
+        np.empty(m),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
+        np.empty(m),  # out: min P_cr,i / F_i over the compressed legs by the table (inf: none)
+        np.empty((6, m)),  # leg lengths, mm
+        np.empty(m),  # out: that leg's length
+        np.empty(m),  # out: and its force
+        np.empty(6),  # scratch: y / |w_j|^2 of one matrix
+        np.empty((6, 6)),  # scratch: y2 / |w_j|^2 of one matrix
     )
 
 
 @_jit
-def _batch_put(work, k, Jn, nvec, wg, r, ncase):
-    """Put matrix ``Jn``, the force direction ``n`` and the weight wrenches ``wg`` of ``ncase``
-    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) into slot ``k`` of a batch
-    (every slot of a batch holds the same number of cases)."""
+def _batch_lengths(work, k, length):
+    """The leg lengths of slot ``k`` (for the buckling candidates); marks the batch as holding
+    critical loads (every slot of such a batch gets them)."""
+    work[10][1] = 1
+    for i in range(6):
+        work[15][i, k] = length[i]
+
+
+@_jit
+def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk, pcr):
+    """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
+    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are), the legs' stiffnesses
+    ``legk`` and critical loads ``pcr`` into slot ``k`` of a batch (every slot of a batch holds
+    the same number of cases)."""
     W = work[0]
     y = work[1]
     y2 = work[6]
     work[10][0] = ncase
+    work[10][1] = 0
+    for i in range(6):
+        work[11][i, k] = legk[i]
+        work[12][i, k] = pcr[i]
     for i in range(6):
         for j in range(6):
             W[i, j, k] = Jn[i, j]
@@ -693,7 +1003,10 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                     yq = y[q, k]
                     y[p, k] = c * yp - sn * yq
                     y[q, k] = sn * yp + c * yq
-                    for u in range(ncase):
+                for u in range(ncase):  # its own loop nest, so that the loops over k vectorise
+                    for k in range(nb):
+                        c = pair[3, k]
+                        sn = pair[4, k]
                         yp = y2[u, p, k]
                         yq = y2[u, q, k]
                         y2[u, p, k] = c * yp - sn * yq
@@ -731,6 +1044,16 @@ def _batch_svd(work, nb, spare, f, sense):
     fpush = work[8]
     fpull = work[9]
     ncase = work[10][0]
+    legk = work[11]
+    pcr = work[12]
+    comp = work[13]
+    marg = work[14]
+    marg_l = work[16]
+    marg_f = work[17]
+    lens = work[15]
+    buck = work[10][1] == 1
+    z = work[18]
+    z2 = work[19]
     if nb == 0:
         return
     if nb == 1:
@@ -772,31 +1095,55 @@ def _batch_svd(work, nb, spare, f, sense):
             fabs[k] = math.inf
             fpush[k] = math.inf
             fpull[k] = math.inf
+            comp[k] = math.inf
+            marg[k] = math.inf
             continue
         fn = 0.0
         fa = 0.0
         fp = 0.0
         fq = 0.0
+        cn = 0.0
+        mg = math.inf
+        mg_l = 0.0
+        mg_f = 0.0
+        for j in range(6):
+            z[j] = y[j, k] / nrm[j, k]
+            for u in range(ncase):
+                z2[u, j] = y2[u, j, k] / nrm[j, k]
         for i in range(6):
             fi = 0.0
             for j in range(6):
-                fi += W[i, j, k] * (y[j, k] / nrm[j, k])
+                fi += W[i, j, k] * z[j]
             fn = max(fn, abs(fi))
+            cn += fi * fi / legk[i, k]
+            pc = pcr[i, k] if buck else math.nan
             for u in range(max(ncase, 1)):
                 gi = 0.0
                 if ncase > 0:
                     for j in range(6):
-                        gi += W[i, j, k] * (y2[u, j, k] / nrm[j, k])
+                        gi += W[i, j, k] * z2[u, j]
                 if sense != 1.0:
                     F = f * fi - gi
                     fa = max(fa, abs(F))
                     fp = max(fp, F)
                     fq = max(fq, -F)
+                    if F > 0.0 and pc == pc and pc / F < mg:
+                        mg = pc / F
+                        mg_l = lens[i, k]
+                        mg_f = F
                 if sense != 0.0:
                     F = -f * fi - gi
                     fa = max(fa, abs(F))
                     fp = max(fp, F)
                     fq = max(fq, -F)
+                    if F > 0.0 and pc == pc and pc / F < mg:
+                        mg = pc / F
+                        mg_l = lens[i, k]
+                        mg_f = F
+        comp[k] = cn
+        marg[k] = mg
+        marg_l[k] = mg_l
+        marg_f[k] = mg_f
         fmax[k] = fn
         fabs[k] = fa
         fpush[k] = fp
@@ -806,8 +1153,9 @@ def _batch_svd(work, nb, spare, f, sense):
 @_jit
 def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
-    weight wrenches of the load cases (6, 6), body segments (13, 7) and hull factors (a 14th
-    row), zero wrenches (6, 6)."""
+    weight wrenches of the load cases (6, 6), body segments (13, 7; a 14th row spare), zero
+    wrenches (6, 6), the pose's leg stiffnesses and critical loads (6 each), ones and NaNs (6
+    each), the design's P_cr table (nodes, values) and the clearance cache."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -817,9 +1165,16 @@ def _scalar_work():
         np.empty((6, 6)),
         np.empty((6, 6)),
         np.empty((3, 3)),
-        np.empty((6, 6)),
+        np.empty((9, 6)),
         np.empty((14, 7)),
         np.zeros((6, 6)),
+        np.empty(6),  # leg stiffnesses of the pose
+        np.empty(6),  # P_cr of the pose's legs
+        np.ones(6),
+        np.full(6, np.nan),
+        np.empty(_NCHEB),  # the design's P_cr table: nodes
+        np.empty(_NCHEB),  # and values
+        np.zeros(_CACHE_SIZE),  # the clearance cache of :func:`_clearance`
     )
 
 
@@ -839,7 +1194,7 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
         return False
     if hi < thr:
         return True
-    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0)
+    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, _ONES6, _NAN6)
     _batch_svd(batch1, 1, batch1, 1.0, 0.0)
     return not (batch1[4][0] >= thr)
 
@@ -862,7 +1217,7 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     code, leg = _cheap(P, V, length, nvec)
     if code >= 0:
         return code, leg
-    hit, kp = _interferes(P, b, V, length, nvec, sw[9])
+    hit, kp = _interferes(P, b, V, length, nvec, sw[9], sw[17])
     if hit:
         return _INTERF, kp + 1
     if _singular_one(P, sw, batch1):
@@ -907,9 +1262,30 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 
 
 @_jit
+def _leg_props(P, length, legk, pcr, lo, hi, nodes, values):
+    """The legs' stiffnesses (N/mm) and, with leg sizes (``hi > lo``), their critical loads by
+    the table (N) at a pose."""
+    for i in range(6):
+        legk[i] = _leg_k(P, length[i])
+    if hi > lo:
+        for i in range(6):
+            pcr[i] = _critical_at(P, length[i], lo, hi, nodes, values)
+
+
+@_jit
 def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, outf, outi):
     nphi = cphi.size
-    V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = sw
+    V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = (
+        sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[8], sw[9], sw[10]
+    )
+    legk, pcr, nodes, values = sw[11], sw[12], sw[15], sw[16]
+    cache = sw[17]
+    cache[_CACHE_VALID] = 0.0
+    comp_b = batch[13]
+    marg_b = batch[14]
+    marg_lb = batch[16]
+    marg_fb = batch[17]
+    series = P[_SERIES]
     rho_b = batch[4]
     fmax_b = batch[5]
     fabs_b = batch[7]
@@ -937,6 +1313,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     psi_max = P[_PSIMAX]
     thr = P[_THR]
     K = _scan_length(psi_max, step)
+    t_lo, t_hi = _buckling_table(P, nodes, values)
+    cand = np.full((_NCAND, 3), math.inf)  # buckling candidates of the GLI pose set
 
     # ---- ring scan: ring by ring, up to the first ring that holds an infeasible pose ----------
     ray_code = np.full(nphi, -1, dtype=np.int64)
@@ -948,6 +1326,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     ring_lsi = np.full(K, math.inf)
     ring_rho = np.full(K, math.inf)
     ring_clear = np.full(K, math.inf)
+    ring_comp = np.zeros(K)  # the largest compliance along n at Q (mm/N)
     slot = np.empty(nphi, dtype=np.int64)
     slot_lsi = np.empty(nphi)
     slot_clear = np.empty(nphi)
@@ -970,7 +1349,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 continue
             # exact below the smallest clearance so far (the index) and below leg_clearance
             # (the feasibility of a rig with a body)
-            cl, kp = _clearance(P, b, V, length, nvec, max(clear, clear_run) if body else clear_run, seg)
+            cl, kp = _clearance(P, b, V, length, nvec, max(clear, clear_run) if body else clear_run, seg, cache)
             if body and not (cl >= clear):
                 ray_code[j] = _INTERF
                 ray_leg[j] = kp + 1
@@ -978,8 +1357,12 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 continue
             clear_run = min(clear_run, cl)
             if _normalised_jacobian(P, V, RA, length, Jn):
-                _gravity(P, V, RA, length, Rm, wg)
-                _batch_put(batch, nb, Jn, nvec, wg, r, ncase)
+                if ncase > 0:
+                    _gravity(P, V, RA, length, Rm, wg)
+                _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
+                _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
+                if t_hi > t_lo:
+                    _batch_lengths(batch, nb, length)
                 slot[nb] = j
                 slot_lsi[nb] = _lsi(P, V, length, nvec)
                 slot_clear[nb] = cl
@@ -1016,6 +1399,11 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 ring_lsi[kr] = min(ring_lsi[kr], slot_lsi[m])
                 ring_rho[kr] = min(ring_rho[kr], rho_b[m])
                 ring_clear[kr] = min(ring_clear[kr], slot_clear[m])
+                ring_comp[kr] = max(ring_comp[kr], comp_b[m] + series)
+        if not any_bad:  # every pose of the ring is in the GLI pose set
+            for m in range(nb):
+                if marg_b[m] < math.inf:
+                    _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m])
         if kr == 0 and any_bad:
             for j in range(1, nphi):
                 ray_code[j] = ray_code[0]
@@ -1099,6 +1487,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     lsi_min = math.inf
     rho_min = math.inf
     clear_min = math.inf
+    comp_max = 0.0
     for kr in range(min(k_bad, K)):
         if _scan_angle(kr, step, psi_max) < wsi:
             fmax_set = max(fmax_set, ring_fmax[kr])
@@ -1108,6 +1497,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             lsi_min = min(lsi_min, ring_lsi[kr])
             rho_min = min(rho_min, ring_rho[kr])
             clear_min = min(clear_min, ring_clear[kr])
+            comp_max = max(comp_max, ring_comp[kr])
     c = math.cos(wsi)
     s = math.sin(wsi)
     n_eval = 1 if wsi == 0.0 else nphi
@@ -1115,11 +1505,15 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     for j in range(n_eval):
         _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
         lsi_min = min(lsi_min, _lsi(P, V, length, nvec))
-        cl, kp = _clearance(P, b, V, length, nvec, clear_min, seg)
+        cl, kp = _clearance(P, b, V, length, nvec, clear_min, seg, cache)
         clear_min = min(clear_min, cl)
         if _normalised_jacobian(P, V, RA, length, Jn):
-            _gravity(P, V, RA, length, Rm, wg)
-            _batch_put(batch, nb, Jn, nvec, wg, r, ncase)
+            if ncase > 0:
+                _gravity(P, V, RA, length, Rm, wg)
+            _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
+            _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
+            if t_hi > t_lo:
+                _batch_lengths(batch, nb, length)
             nb += 1
         else:
             fmax_set = math.inf
@@ -1127,6 +1521,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             push_set = math.inf
             pull_set = math.inf
             rho_min = 0.0
+            comp_max = math.inf
+            _push_candidate(cand, 0.0, 0.0, math.inf)  # a singular pose: no margin
     _batch_svd(batch, nb, batch1, f, sense)
     for m in range(nb):
         fmax_set = max(fmax_set, fmax_b[m])
@@ -1134,6 +1530,9 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         push_set = max(push_set, fpush_b[m])
         pull_set = max(pull_set, fpull_b[m])
         rho_min = min(rho_min, rho_b[m])
+        comp_max = max(comp_max, comp_b[m] + series)
+        if marg_b[m] < math.inf:
+            _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m])
     outf[2] = 1.0 / fmax_set  # 0 where a Jacobian cannot be inverted
     if wsi == 0.0:
         return  # SPEC §5a: the further indices are NaN without a cap
@@ -1143,6 +1542,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     outf[6] = clear_min
     outf[7] = push_set
     outf[8] = pull_set
+    outf[_OUT_AXIAL] = 1.0 / comp_max / _N_PER_MM_PER_KN_PER_UM
+    outf[_OUT_MARGIN] = _refined_margin(P, cand) if t_hi > t_lo else math.nan
 
 
 @_jit
@@ -1188,6 +1589,7 @@ def boundary_batch(A, B, P, phi, frac, step, n_iter, psi_b, limit):
     sw = _scalar_work()
     batch1 = _batch_alloc(1)
     for i in range(A.shape[0]):
+        sw[17][_CACHE_VALID] = 0.0
         a = A[i]
         b = B[i]
         p = P[i]
@@ -1237,6 +1639,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
     V, RA, length, nvec, Jn, zero = sw[0], sw[1], sw[2], sw[3], sw[4], sw[10]
     batch1 = _batch_alloc(1)
     for i in range(A.shape[0]):
+        sw[17][_CACHE_VALID] = 0.0
         for j in range(psi.shape[1]):
             c, lg = _code(
                 math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
@@ -1246,7 +1649,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0)
+                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, sw[13], sw[14])
                     _batch_svd(batch1, 1, batch1, 1.0, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
@@ -1261,8 +1664,10 @@ def inverse_condition_batch(Jn):
     work = _batch_alloc(max(n, 1))
     nvec = np.zeros(3)
     zero = np.zeros((6, 6))
+    ones = np.ones(6)
+    nans = np.full(6, np.nan)
     for k in range(n):
-        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0)
+        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0, ones, nans)
     _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0)
     return work[4][:n].copy()
 
@@ -1287,9 +1692,10 @@ def clearance_batch(A, B, P, psi, phi, cutoff, clear, pair):
     sw = _scalar_work()
     V, RA, length, nvec, Rm, seg = sw[0], sw[1], sw[2], sw[3], sw[7], sw[9]
     for i in range(A.shape[0]):
+        sw[17][_CACHE_VALID] = 0.0
         for j in range(psi.shape[1]):
             _legs(
                 math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
                 A[i], B[i], P[i], V, RA, length, nvec, Rm,
             )
-            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, cutoff, seg)
+            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, cutoff, seg, sw[17])
