@@ -114,6 +114,7 @@ nav:
       - Optimisation and selection: optimisation.md
       - Optimiser comparisons: optimisers.md
   - Report and explorer: report.md
+  - Export to MuJoCo and CAD: export.md
   - Test campaign: campaign.md
   - A real rig: real-rig.md
   # Calibration of a real rig from its measurements goes here.
