@@ -110,6 +110,9 @@ PARAMETER_FLAGS: dict[str, str] = {
     "joint_sigma_mm": "--joint-sigma",
     "offset_sigma_mm": "--offset-sigma",
     "rig_seed": "--rig-seed",
+    "pose": "--pose",
+    "file_format": "--format",
+    "selected": "--selected",
 }
 
 #: Per command (its words as typed: ``"calibrate"``, ``"campaign plan"``): the library
