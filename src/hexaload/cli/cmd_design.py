@@ -51,6 +51,8 @@ def register(app: typer.Typer) -> None:
         with open_scheduler(scheduler, scheduler_file, jobs, dashboard=dashboard) as sched:
             res = run_design_study(st, out, scheduler=sched, show_progress=not quiet, on_stage=on_stage)
         sel = res.selected
+        for note in res.notes:
+            typer.echo(f"note: {note}", err=True)
         if not res.feasible:
             typer.echo(
                 f"no design of the final front meets every constraint; most often violated: "

@@ -21,6 +21,9 @@ The paper's method, for any design space, objectives and constraints (:mod:`hexa
    against ``selection.reference``. When no design meets every constraint, ``selected.json``
    says so and names the constraint violated most often on the final front.
 5. ``campaign``: the test-campaign plan (:mod:`hexaload.campaign.plan`) of the selected design.
+6. ``fe_check``: the finite-element check of the selected design (:mod:`hexaload.studies.fe_check`:
+   the rig as a PyNite frame beside the model), when the extra ``hexaload[fe]`` is installed; the
+   stage is left out with a note when it is not (and runs when the study is run again with it).
 
 Run folder::
 
@@ -33,6 +36,7 @@ Run folder::
     DIR/03_verification/front.csv        the final front, every index, constraints met
     DIR/selected.json                    the selected design (or why there is none)
     DIR/05_campaign/plan.csv             the campaign plan of the selected design
+    DIR/06_fe_check/fe.json, fe.md       the finite-element check of the selected design
     DIR/report.md                        the study's report
 
 Finished stages (and finished rounds, and the generations of an interrupted NSGA-II run) are
@@ -96,7 +100,9 @@ __all__ = [
 
 STATUS = "stages.json"
 #: The stages, in order.
-DESIGN_STAGES: tuple[str, ...] = ("samples", "rounds", "verification", "selection", "campaign")
+DESIGN_STAGES: tuple[str, ...] = ("samples", "rounds", "verification", "selection", "campaign", "fe_check")
+#: The stages that need an optional extra, and the extra.
+_STAGE_EXTRAS = {"fe_check": "fe"}
 #: ``selected.json`` → ``status`` when no design meets every constraint.
 NO_FEASIBLE_DESIGN = "no design meets every constraint"
 _ROUND_FORMAT = "hexaload.design-round"
@@ -121,12 +127,15 @@ class DesignResult:
         A design meets every constraint under the full model.
     stages : dict
         Per stage: done, seconds, result.
+    notes : tuple of str
+        What the user should know, e.g. a stage left out because its extra is not installed.
     """
 
     out: Path
     selected: dict[str, Any]
     feasible: bool
     stages: dict[str, Any] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -554,13 +563,54 @@ def _stage_campaign(ctx: _Context) -> dict[str, Any]:
                          study_name=ctx.study.info.name)
 
 
+def _stage_fe_check(ctx: _Context) -> dict[str, Any]:
+    from hexaload.model.design import Design, Rig
+    from hexaload.studies.fe_check import UnstableFrame, fe_check
+
+    doc = json.loads((ctx.out / "selected.json").read_text(encoding="utf-8"))
+    if doc.get("status") != "selected":
+        return {"run": False, "reason": "no design selected"}
+    try:
+        res = fe_check(Design(**doc["genes"]), Rig.from_mapping(doc["rig"], source="selected.json rig"),
+                       label="the selected design", settings=ctx.settings)
+    except UnstableFrame as exc:
+        return {"run": False, "reason": str(exc)}
+    res.write(ctx.out / "06_fe_check")
+    stress = [v for r in res.poses for v in r["frame"]["max_bending_stress_mpa"] if v is not None]
+    return {
+        "run": True,
+        "poses": len(res.poses),
+        "least_axial_stiffness_kn_per_um": min(r["frame"]["axial_stiffness_kn_per_um"] for r in res.poses),
+        "largest_relative_difference": max(abs(r["difference"]["axial_stiffness_relative"]) for r in res.poses),
+        "largest_leg_force_difference_n": max(r["difference"]["leg_force_max_abs_n"] for r in res.poses),
+        "max_bending_stress_mpa": max(stress) if stress else None,
+    }
+
+
 _STAGES: dict[str, Callable[[_Context], dict[str, Any]]] = {
     "samples": _stage_samples,
     "rounds": _stage_rounds,
     "verification": _stage_verification,
     "selection": _stage_selection,
     "campaign": _stage_campaign,
+    "fe_check": _stage_fe_check,
 }
+
+
+def _stage_available(name: str) -> bool:
+    """Whether the extra a stage needs is installed (stages without one: always)."""
+    if _STAGE_EXTRAS.get(name) == "fe":
+        from hexaload.studies.fe_check import fe_available
+
+        return fe_available()
+    return True
+
+
+def _missing_extra_note(name: str) -> str:
+    from hexaload.studies.fe_check import INSTALL_HINT
+
+    return (f"stage {name} skipped: the finite-element check needs PyNiteFEA, which is not installed "
+            f"({INSTALL_HINT}; run the study again to add it)")
 
 
 def run_design_study(
@@ -611,15 +661,23 @@ def _run_design_study(study, out: Path, settings, scheduler, show_progress, on_s
 
     atomic_write_text(out / "study.toml", tomli_w.dumps(study.document))
     ctx = _Context(study, out, settings, scheduler, show_progress)
-    run_stages(log, [(name, functools.partial(_STAGES[name], ctx)) for name in DESIGN_STAGES], results=ctx.results,
+    # a stage whose extra is missing is left out (not recorded), so it runs once the extra is installed
+    names = [name for name in DESIGN_STAGES if log.done(name) or _stage_available(name)]
+    notes = tuple(_missing_extra_note(name) for name in DESIGN_STAGES if name not in names)
+    run_stages(log, [(name, functools.partial(_STAGES[name], ctx)) for name in names], results=ctx.results,
                on_stage=on_stage)  # fmt: skip
+    for name in DESIGN_STAGES:
+        if name not in names and on_stage is not None:
+            on_stage(name, "skip")
     selected = json.loads((out / "selected.json").read_text(encoding="utf-8"))
-    atomic_write_text(out / "report.md", design_report(study, log.doc, selected))
-    return DesignResult(out, selected, selected.get("status") == "selected", log.doc)
+    atomic_write_text(out / "report.md", design_report(study, log.doc, selected, notes=notes))
+    return DesignResult(out, selected, selected.get("status") == "selected", log.doc, notes)
 
 
-def design_report(study: Study, status: dict[str, Any], selected: dict[str, Any]) -> str:
-    """The study's report (Markdown): the problem, the rounds, the verification, the selection."""
+def design_report(study: Study, status: dict[str, Any], selected: dict[str, Any], *,
+                  notes: tuple[str, ...] = ()) -> str:
+    """The study's report (Markdown): the problem, the rounds, the verification, the selection,
+    the campaign plan and the finite-element check (``notes``: what was left out and why)."""
     from hexaload.studies.study_file import describe_study
 
     stages = status.get("stages", {})
@@ -669,4 +727,17 @@ def design_report(study: Study, status: dict[str, Any], selected: dict[str, Any]
     if c.get("planned"):
         parts.append(f"\n## Campaign plan\n\n`05_campaign/plan.csv`: {c['conditions']} conditions, {c['out_of_stroke']} "
                      f"set-points outside the stroke, {c['infeasible']} infeasible poses.\n")
+    fe = stages.get("fe_check", {}).get("result") or {}
+    if fe.get("run"):
+        stress = fe["max_bending_stress_mpa"]
+        parts.append(
+            f"\n## The finite-element check\n\n`06_fe_check/fe.md`: the selected design's rig as a PyNite frame at "
+            f"{fe['poses']} poses; least axial stiffness at Q {fe['least_axial_stiffness_kn_per_um']:.4g} kN/µm, frame and "
+            f"model within {fe['largest_relative_difference']:.1e} (relative) in stiffness and "
+            f"{fe['largest_leg_force_difference_n']:.1e} N in leg forces; largest bending stress of a leg under its weight "
+            + ("not computed (no leg sizes or masses)" if stress is None else f"{stress:.3g} MPa") + ".\n")
+    elif fe:
+        parts.append(f"\n## The finite-element check\n\nNot run: {fe['reason']}.\n")
+    for note in notes:
+        parts.append(f"\nNote: {note}.\n")
     return "".join(parts)

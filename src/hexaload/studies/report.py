@@ -14,7 +14,10 @@ Folders understood (by ``stages.json``, else by the ``command`` of ``run.json``/
 * ``hexaload reproduce`` — one section per stage (``01_indices`` … ``13_single_objective``); a
   stage not run is shown as missing.
 * ``optimize`` run folders, ``compare-schemes``, ``select``, ``compare-optimizers``,
-  ``single-objective``, ``campaign analyze``, ``workspace`` and ``fit`` output folders.
+  ``single-objective``, ``campaign analyze``, ``workspace``, ``fit`` and ``verify`` output folders.
+* any folder with a finite-element check (``fe.md`` of ``hexaload verify --fe``, in the folder or
+  one of its subfolders, e.g. a ``design`` study's ``06_fe_check``): a section "The
+  finite-element check" with its tables.
 * any other folder with ``run.json`` or ``study.json``: its Markdown files.
 
 A folder with none of ``stages.json``, ``run.json``, ``study.json`` is refused (ValueError).
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import csv
 import html
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -447,7 +451,8 @@ def run_kind(run_dir: str | Path) -> str:
     command = str(info.get("command", "")).removeprefix("reproduce ").strip()
     if command in ("optimize", "direct") or ((run_dir / "front.csv").is_file() and (run_dir / "generations.csv").is_file()):
         return "optimize"
-    if command in ("compare-schemes", "select", "compare-optimizers", "single-objective", "campaign analyze", "workspace", "fit"):
+    if command in ("compare-schemes", "select", "compare-optimizers", "single-objective", "campaign analyze", "workspace", "fit",
+                   "verify"):
         return command
     return "generic"
 
@@ -518,9 +523,26 @@ def _reproduce_sections(run_dir: Path) -> list[Section]:
     return sections
 
 
+def _fe_sections(run_dir: Path) -> list[Section]:
+    """"The finite-element check" from the ``fe.md`` of the folder or of its subfolders (its tables)."""
+    sections = []
+    for path in [run_dir / "fe.md", *sorted(run_dir.glob("*/fe.md"))]:
+        if path.is_file():
+            title, body = _strip_heading(path.read_text(encoding="utf-8"))
+            body = re.sub(r"(?m)^(#{1,5}) ", r"#\1 ", body)  # its headings one level below the section's
+            where = path.parent.relative_to(run_dir).as_posix()
+            note = (f"files in <code>{html.escape(where)}/</code> (<code>fe.json</code>, <code>fe.md</code>)",) if where != "." else ()
+            sections.append(Section(f"fe-check-{len(sections)}" if sections else "fe-check",
+                                    "The finite-element check" + (f": {title.split(': ', 1)[-1]}" if title else ""),
+                                    body=markdown_html(body), notes=note))
+    return sections
+
+
 def _folder_sections(run_dir: Path, kind: str, info: dict[str, Any]) -> list[Section]:
+    if kind == "verify":
+        return _fe_sections(run_dir) or [Section(kind, "hexaload verify", body="<p>This folder has no fe.md.</p>")]
     notes: list[str] = []
-    md = sorted(p for p in run_dir.glob("*.md"))
+    md = sorted(p for p in run_dir.glob("*.md") if p.name != "fe.md")  # fe.md: its own section
     body = "".join(markdown_html(p.read_text(encoding="utf-8")) for p in md)
     figures: list[FigureBlock] = []
     if kind == "optimize":
@@ -555,7 +577,7 @@ def _folder_sections(run_dir: Path, kind: str, info: dict[str, Any]) -> list[Sec
             figures += _guard(notes, "sensitivity figure", lambda: _sensitivity_figures(run_dir))
     if not body and not figures:
         body = "<p>This folder has no Markdown report.</p>"
-    return [Section(kind, f"hexaload {kind}", body=body, figures=tuple(figures), notes=tuple(notes))]
+    return [Section(kind, f"hexaload {kind}", body=body, figures=tuple(figures), notes=tuple(notes)), *_fe_sections(run_dir)]
 
 
 def html_report(run_dir: str | Path) -> HtmlReport:
