@@ -16,6 +16,7 @@ from hexaload.optimisation.design_problem import (
     Objective,
     evaluate_space,
 )
+from hexaload.studies.design import DESIGN_STAGES
 from hexaload.studies.study_file import load_study, read_study, study_template
 from tests.conftest import run_cli
 from tests.folders import assert_same_folder
@@ -206,7 +207,7 @@ def test_design_pipeline_selects_a_verified_design_and_resumes(tmp_path):
     assert r.returncode == 0, r.stderr
     assert_same_folder(tmp_path / "pooled", tmp_path / "run")
     r = run_cli("design", "--study", "s.toml", "--out", "run", cwd=tmp_path)
-    assert r.returncode == 0 and r.stderr.count("[ skip]") == 5
+    assert r.returncode == 0 and r.stderr.count("[ skip]") == len(DESIGN_STAGES)
     (tmp_path / "other.toml").write_text(SMALL.format(wsi_min=12.0), encoding="utf-8")
     r = run_cli("design", "--study", "other.toml", "--out", "run", cwd=tmp_path)
     assert r.returncode == 2 and "another design study" in r.stderr

@@ -436,12 +436,13 @@ class FrameResult:
         The same under the test force alone.
     weight_deflection_um : float
         Q's deflection along the test force under the weight alone, µm (0 without masses).
-    max_bending_moment_n_mm : numpy.ndarray, shape (6,)
-        The largest resultant bending moment along each leg under the weight, N mm.
-    max_bending_stress_mpa : numpy.ndarray, shape (6,)
-        The bending stress there (outer fibre), MPa; NaN when the leg sizes are not set.
-    bending_at_mm : numpy.ndarray, shape (6,)
-        Where along the leg (mm from B_i) the stress (or, unsized, the moment) is largest.
+    max_bending_moment_n_mm, moment_at_mm : numpy.ndarray, shape (6,)
+        The largest resultant bending moment along each leg under the weight, N mm, and where it
+        is (mm from B_i).
+    max_bending_stress_mpa, stress_at_mm : numpy.ndarray, shape (6,)
+        The largest bending stress (outer fibre) along each leg under the weight, MPa, and where
+        it is (mm from B_i; the rod's smaller section may put it elsewhere than the largest
+        moment); NaN when the leg sizes are not set.
     """
 
     axial_stiffness_kn_per_um: float
@@ -450,8 +451,9 @@ class FrameResult:
     leg_forces_test_n: np.ndarray
     weight_deflection_um: float
     max_bending_moment_n_mm: np.ndarray
+    moment_at_mm: np.ndarray
     max_bending_stress_mpa: np.ndarray
-    bending_at_mm: np.ndarray
+    stress_at_mm: np.ndarray
 
 
 def _analyse(frame: RigFrame, label: str) -> None:
@@ -461,7 +463,7 @@ def _analyse(frame: RigFrame, label: str) -> None:
         with contextlib.redirect_stdout(console):
             model.analyze_linear(check_stability=True, sparse=True)
     except Exception as exc:  # PyNite raises a bare Exception for an unstable structure
-        text = " ".join(str(exc).split())
+        text = " ".join(str(exc).split()).rstrip(".")
         if not any(word in text.lower() for word in ("unstable", "singular", "instability")):
             raise
         printed = [line.strip("* ").strip() for line in console.getvalue().splitlines() if line.strip()]
@@ -477,6 +479,26 @@ def _displacement(model, node: str, combo: str) -> np.ndarray:
     return np.array([nd.DX[combo], nd.DY[combo], nd.DZ[combo]], dtype=float) / _M_PER_MM
 
 
+#: A linear solution whose largest displacement exceeds this fraction of the shortest leg is no
+#: small-displacement solution: the frame is (nearly) a mechanism there.
+SMALL_DISPLACEMENT = 0.01
+
+
+def _check_small(frame: RigFrame, label: str) -> None:
+    model = frame.model
+    legs = [model.members[names[0]].L() + model.members[names[1]].L() + model.members[names[2]].L()
+            for names in frame.legs]
+    limit = SMALL_DISPLACEMENT * min(legs) / _M_PER_MM
+    for combo in model.load_combos:
+        worst = max(float(np.linalg.norm(_displacement(model, name, combo))) for name in model.nodes)
+        if not worst <= limit:
+            raise UnstableFrame(
+                f"{label}: the frame's largest displacement under the {combo} load is {worst:.6g} mm, more than "
+                f"{SMALL_DISPLACEMENT:g} of the shortest leg ({limit:.6g} mm): PyNite's linear solution is no "
+                "small-displacement one, the frame is (nearly) a mechanism there; the pose is singular or nearly so"
+            )
+
+
 def solve_frame(frame: RigFrame, *, label: str = "the frame") -> FrameResult:
     """Solve a frame of :func:`build_frame` (first-order) and read its results.
 
@@ -489,10 +511,12 @@ def solve_frame(frame: RigFrame, *, label: str = "the frame") -> FrameResult:
     Raises
     ------
     UnstableFrame
-        PyNite reports the structure unstable, or its displacements are not finite.
+        PyNite reports the structure unstable, or its displacements are not finite or larger than
+        ``SMALL_DISPLACEMENT`` of the shortest leg (a mechanism PyNite's residual check let pass).
     """
     _analyse(frame, label)
     model = frame.model
+    _check_small(frame, label)
     direction = -math.copysign(1.0, frame.force) * frame.n  # the test force's direction at Q
     u = _displacement(model, "Q", "test")
     along = float(u @ direction)
@@ -506,32 +530,25 @@ def solve_frame(frame: RigFrame, *, label: str = "the frame") -> FrameResult:
 
     forces_test = series_force("test")
     forces = forces_test + series_force("weight") if frame.has_weight else forces_test  # linear: the cases add
-    moment = np.zeros(6)
-    stress = np.full(6, np.nan)
-    where = np.zeros(6)
+    moment, moment_at = np.zeros(6), np.zeros(6)
+    stress, stress_at = np.full(6, np.nan), np.full(6, np.nan)
     sag = 0.0
     if frame.has_weight:
         sag = float(_displacement(model, "Q", "weight") @ direction) * 1e3
         for i, names in enumerate(frame.legs):
-            best_m, best_s, at = 0.0, -math.inf, 0.0
             for j, name in enumerate(names):
                 member = model.members[name]
                 my = member.moment_array("My", BENDING_POINTS, "weight")
                 mz = member.moment_array("Mz", BENDING_POINTS, "weight")
                 m = np.hypot(my[1], mz[1]) / _M_PER_MM  # N mm
-                x = np.asarray(my[0], dtype=float) / _M_PER_MM
+                x = frame.starts[i, j] + np.asarray(my[0], dtype=float) / _M_PER_MM
                 k = int(np.argmax(m))
-                sig = float(m[k] * frame.stress_per_moment[i, j])
-                if math.isfinite(sig) and sig > best_s:
-                    best_s, at = sig, float(frame.starts[i, j] + x[k])
-                if m[k] > best_m:
-                    best_m = float(m[k])
-                    if not math.isfinite(sig):
-                        at = float(frame.starts[i, j] + x[k])
-            moment[i] = best_m
-            stress[i] = best_s if math.isfinite(best_s) else math.nan
-            where[i] = at
-    return FrameResult(stiffness, along * 1e3, forces, forces_test, sag, moment, stress, where)
+                if m[k] > moment[i]:
+                    moment[i], moment_at[i] = m[k], x[k]
+                sig = m[k] * frame.stress_per_moment[i, j]  # one section per member: the largest moment's
+                if math.isfinite(sig) and not sig <= stress[i]:
+                    stress[i], stress_at[i] = sig, x[k]
+    return FrameResult(stiffness, along * 1e3, forces, forces_test, sag, moment, moment_at, stress, stress_at)
 
 
 def frame_axial_stiffness(mech: Mechanism, p, R, *, stiffness_ratio: float = PLATFORM_STIFFNESS_RATIO) -> float:
@@ -658,14 +675,15 @@ def check_poses_of(mech: Mechanism, *, settings: IndexSettings | None = None, la
     wsi = float(ind.wsi_deg)
     senses = _senses(mech)
     poses = [CheckPose("home", 0.0, 0.0, senses[0])]
-    if wsi > 0:
+    dense = None
+    if wsi > 0:  # WSI = 0: the home pose is infeasible (perhaps singular), there is no cap to search
         poses.append(CheckPose("wsi_limit", wsi, float(ind.limit_azimuth_deg), senses[0]))
-    dense = dense_cap_search(mech, wsi, psi_step_deg=psi_step_deg, phi_step_deg=phi_step_deg)
-    la = dense["least_axial_stiffness"]
-    poses.append(CheckPose("least_axial_stiffness", la["psi_deg"], la["phi_deg"], senses[0]))
-    lb = dense["least_buckling_margin"]
-    if lb is not None:
-        poses.append(CheckPose("least_buckling_margin", lb["psi_deg"], lb["phi_deg"], lb["force_n"]))
+        dense = dense_cap_search(mech, wsi, psi_step_deg=psi_step_deg, phi_step_deg=phi_step_deg)
+        la = dense["least_axial_stiffness"]
+        poses.append(CheckPose("least_axial_stiffness", la["psi_deg"], la["phi_deg"], senses[0]))
+        lb = dense["least_buckling_margin"]
+        if lb is not None:
+            poses.append(CheckPose("least_buckling_margin", lb["psi_deg"], lb["phi_deg"], lb["force_n"]))
     record = {
         "wsi_deg": wsi,
         "wsi_limit": str(ind.limit_descriptions()),
@@ -721,7 +739,8 @@ class FeCheck:
     notes: tuple[str, ...] = field(default_factory=tuple)
 
     def to_dict(self) -> dict[str, Any]:
-        """The content of ``fe.json`` (strict JSON: NaN and inf as null)."""
+        """The content of ``fe.json`` (strict JSON: NaN and inf as null; ``seconds`` is the only
+        entry that differs between two runs of the same check)."""
         return {
             "format": FE_FORMAT,
             "version": 1,
@@ -803,7 +822,13 @@ def fe_check(design: Design | Sequence[float] | np.ndarray, rig: Rig | None = No
         size = frame.size
         where = f"{label}, pose {pose.label} (psi {pose.psi_deg:.6g} deg, phi {pose.phi_deg:.6g} deg)"
         res = solve_frame(frame, label=where)
-        mod = model_at_pose(mech, p, R, pose.force_n)
+        try:
+            mod = model_at_pose(mech, p, R, pose.force_n)
+        except np.linalg.LinAlgError:
+            raise UnstableFrame(
+                f"{where}: hexaload's model is singular there (the Jacobian or K is not invertible), although PyNite "
+                "solved the frame under these loads: the legs cannot hold the platform against every load"
+            ) from None
         rows.append(_pose_row(pose, R[:, 2], mod, res))
     frame_doc = {
         "engine": f"PyNiteFEA {_pynite_version()}",
@@ -852,7 +877,8 @@ def _pose_row(pose: CheckPose, n: np.ndarray, mod: dict[str, Any], res: FrameRes
             "total_deflection_um": res.deflection_um + res.weight_deflection_um,
             "max_bending_moment_n_mm": _numbers(res.max_bending_moment_n_mm),
             "max_bending_stress_mpa": _numbers(res.max_bending_stress_mpa),
-            "bending_at_mm": _numbers(res.bending_at_mm),
+            "max_moment_at_mm": _numbers(res.moment_at_mm),
+            "max_bending_stress_at_mm": _numbers(res.stress_at_mm),
         },
         "difference": {
             "axial_stiffness_relative": (k_f - k_m) / k_m,
@@ -876,6 +902,22 @@ def _fmt(x: Any, digits: int = 4) -> str:
     return f"{x:.{digits}g}"
 
 
+def _poses_text(se: dict[str, Any]) -> str:
+    dense = se["dense_search"]
+    if dense is None:
+        return (f"Poses: WSI {se['wsi_deg']:.4g}° (limit {se['wsi_limit']}): the home pose is infeasible and there is no "
+                "cap to search; the check is the home pose alone.\n\n")
+    return (
+        f"Poses: WSI {se['wsi_deg']:.4g}° (limit {se['wsi_limit']} at φ = {se['wsi_limit_azimuth_deg']:.4g}°); the "
+        f"least axial stiffness and least buckling margin from a dense search of {dense['poses']} poses of the cap "
+        f"(rings {dense['psi_step_deg']:.3g}° apart, azimuths {dense['phi_step_deg']:.3g}°): "
+        f"{_fmt(dense['least_axial_stiffness']['value'])} kN/µm (the index `min_axial_stiffness_kn_per_um`: "
+        f"{_fmt(se['kernel_min_axial_stiffness_kn_per_um'])}), buckling margin "
+        f"{_fmt((dense['least_buckling_margin'] or {}).get('value'))} (the index `min_buckling_margin`: "
+        f"{_fmt(se['kernel_min_buckling_margin'])}).\n\n"
+    )
+
+
 def fe_markdown(doc: dict[str, Any]) -> str:
     """``fe.md`` from the content of ``fe.json``."""
     design = ", ".join(f"{k} {v:g}" for k, v in doc["design"].items())
@@ -886,16 +928,10 @@ def fe_markdown(doc: dict[str, Any]) -> str:
         f"Design {design}; leg model `{doc['leg_model']}`. The rig as a 3-D frame in {fr['engine']} "
         f"({fr['analysis']}; {fr.get('nodes', '?')} nodes, {fr.get('members', '?')} members; platform "
         f"{fr['platform_stiffness_ratio']:g} times stiffer than the stiffest leg), solved at {len(doc['poses'])} poses "
-        f"in {doc['seconds']:.1f} s, beside hexaload's model (statics of SPEC §11.2, stiffness of §11.3). "
+        f"(the time it took is in fe.json), beside hexaload's model (statics of SPEC §11.2, stiffness of §11.3). "
         "Stiffness along n at Q with the platform free to turn, the loading rod and load cell in series; "
         "leg forces > 0 push the platform; the test force's sense per pose.\n\n",
-        f"Poses: WSI {se['wsi_deg']:.4g}° (limit {se['wsi_limit']} at φ = {se['wsi_limit_azimuth_deg']:.4g}°); the "
-        f"least axial stiffness and least buckling margin from a dense search of {se['dense_search']['poses']} poses of "
-        f"the cap (rings {se['dense_search']['psi_step_deg']:.3g}° apart, azimuths "
-        f"{se['dense_search']['phi_step_deg']:.3g}°): {_fmt(se['dense_search']['least_axial_stiffness']['value'])} kN/µm "
-        f"(the index `min_axial_stiffness_kn_per_um`: {_fmt(se['kernel_min_axial_stiffness_kn_per_um'])}), buckling "
-        f"margin {_fmt((se['dense_search']['least_buckling_margin'] or {}).get('value'))} (the index "
-        f"`min_buckling_margin`: {_fmt(se['kernel_min_buckling_margin'])}).\n\n",
+        _poses_text(se),
         "## Stiffness and deflection at Q\n\n",
     ]
     header = ["pose", "ψ (°)", "φ (°)", "force (N)", "k model (kN/µm)", "k frame (kN/µm)", "relative difference",
@@ -928,13 +964,15 @@ def fe_markdown(doc: dict[str, Any]) -> str:
         m, f = r["model"], r["frame"]
         parts.append(f"### {r['label']}: ψ = {_fmt(r['psi_deg'])}°, φ = {_fmt(r['phi_deg'])}°, force {_fmt(r['force_n'], 6)} N\n\n")
         header = ["leg", "length (mm)", "k_i (N/µm)", "F model (N)", "F frame (N)", "difference (N)",
-                  "bending moment (N mm)", "at (mm from B)", "bending stress (MPa)", "buckling margin (model)"]
+                  "largest bending moment (N mm)", "at (mm from B)", "largest bending stress (MPa)", "at (mm from B)",
+                  "buckling margin (model)"]
         rows = []
         for i in range(6):
             fm, ff = m["leg_forces_n"][i], f["leg_forces_n"][i]
             rows.append([str(i + 1), _fmt(m["leg_lengths_mm"][i], 6), _fmt(m["leg_stiffness_n_per_mm"][i] / 1e3, 5),
                          _fmt(fm, 7), _fmt(ff, 7), f"{ff - fm:.2e}", _fmt(f["max_bending_moment_n_mm"][i]),
-                         _fmt(f["bending_at_mm"][i]), _fmt(f["max_bending_stress_mpa"][i]),
+                         _fmt(f["max_moment_at_mm"][i]), _fmt(f["max_bending_stress_mpa"][i]),
+                         _fmt(f["max_bending_stress_at_mm"][i]),
                          "tension" if m["buckling_margins"][i] is None and m["leg_forces_n"][i] <= 0
                          else _fmt(m["buckling_margins"][i])])
         parts.append(table_to_markdown(header, rows) + "\n")
