@@ -50,11 +50,9 @@ def register(app: typer.Typer) -> None:
             d = parse_design(design)
             label = f"design {design}"
         from hexaload.runs.metadata import write_run_info
-        from hexaload.studies.fe_check import fe_check
+        from hexaload.studies.fe_check import run_fe_check
 
-        result = fe_check(d, the_rig, label=label)
-        out.mkdir(parents=True, exist_ok=True)
-        result.write(out)
+        result = run_fe_check(d, out, the_rig, label=label)
         write_run_info(out, command="verify", config={"check": "fe", "design": d.to_array().tolist(), "label": label,
                                                       "rig": the_rig, "selected": selected}, seed=None)
         write_report_html(out)

@@ -603,6 +603,7 @@ class CheckPose:
 
     @property
     def label(self) -> str:
+        """The pose's name in reports (``"least axial stiffness"``)."""
         return POSE_LABELS.get(self.key, self.key)
 
 
@@ -727,6 +728,8 @@ class FeCheck:
         The frame's settings and size.
     seconds : float
         Wall-clock time of the check.
+    notes : tuple of str
+        What the reader should know (no masses: no bending; no leg sizes: no stress, no margin).
     """
 
     label: str
