@@ -22,7 +22,7 @@ from hexaload.cli.common import RIG_OPTION, guard_output, load_rig, write_report
 def register(app: typer.Typer) -> None:
     @app.command("verify")
     def verify_cmd(
-        fe: bool = typer.Option(False, "--fe", help="The finite-element check: the whole rig as a 3-D frame in PyNiteFEA (pip install \"hexaload[fe]\")."),
+        fe: bool = typer.Option(False, "--fe", help="The finite-element check: the whole rig as a 3-D frame in PyNiteFEA (pip install \"hexaload\\[fe]\")."),
         design: str | None = typer.Option(None, "--design", "-d", help="Built-in name (baseline, paper-optimum) or five comma-separated genes."),
         rig: Path | None = RIG_OPTION,
         selected: Path | None = typer.Option(None, "--selected", help="selected.json of `hexaload design`, `select --study` or `select`: its design and rig."),
