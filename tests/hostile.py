@@ -159,4 +159,5 @@ WRITERS: dict[str, dict] = {
     "single-objective": {"args": ["single-objective", "--models", "{models}", "--out", "{out}", "--seeds", "1", "--tasks", "gli", "--variants", "standard", "--pop-gli", "4", "--gen-gli", "1", "-q"], "file": False},
     "tolerance": {"args": ["tolerance", "--design", "baseline", "--n", "2", "--out", "{out}", "-q"], "file": False},
     "workspace": {"args": ["workspace", "--design", "baseline", "--out", "{out}", "--phi-step", "30", "--n-psi", "4"], "file": False},
+    "verify": {"args": ["verify", "--fe", "--design", "baseline", "--out", "{out}"], "file": False},
 }

@@ -83,7 +83,7 @@ class HtmlReport:
     run_dir : pathlib.Path
     kind : str
         ``reproduce``, ``optimize``, ``compare-schemes``, ``select``, ``compare-optimizers``,
-        ``single-objective``, ``campaign analyze``, ``workspace``, ``fit`` or ``generic``.
+        ``single-objective``, ``campaign analyze``, ``workspace``, ``fit``, ``verify`` or ``generic``.
     title : str
     header : str
         HTML of the run facts under the title.
