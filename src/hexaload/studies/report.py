@@ -66,6 +66,7 @@ STAGE_FOLDERS: dict[str, tuple[str, str]] = {
     "campaign": ("11_campaign", "Loaded-pose test campaign (Figure 13)"),
     "optimisers": ("12_optimisers", "NSGA-II schemes against reference optimisers: Table 3"),
     "single_objective": ("13_single_objective", "Single-objective study (Figure 7)"),
+    "stiffness": ("14_stiffness", "How much the stiffness model matters"),
 }
 _SCHEME_ORDER = ("unweighted", "gsi", "wsi", "gli")
 

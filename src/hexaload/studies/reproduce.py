@@ -471,6 +471,27 @@ def _stage_campaign(ctx: Context):
     return text, {"design": label, "magnitude": m, "direction": g}
 
 
+def _stage_stiffness(ctx: Context):
+    from hexaload.studies.stiffness import run_stiffness
+
+    d = ctx.out / "14_stiffness"
+    res, _ = run_stiffness(ctx.out / "06_optimisation" / "gsi", d, rig=ctx.rig, scheduler=ctx.scheduler,
+                           command="reproduce stiffness")  # fmt: skip
+    sel = res.selection
+    text = (
+        "## How much the stiffness model matters: the paper's GSI on a rig with hydraulic legs (SPEC §11.3)\n\n"
+        + _embed(d / "summary.md")
+        + "\n"
+    )
+    pick = lambda key: None if sel[key] is None else sel[key]["design"]  # noqa: E731
+    return text, {
+        "rho_gsi_axial": res.correlations[0]["all"]["rho"],
+        "paper_rule": pick("paper_rule"),
+        "realistic_rule": pick("realistic_rule"),
+        "changes": sel["changes_from_paper_rule"],
+    }
+
+
 #: The stages, in order: (name, function).
 STAGES: list[tuple[str, Callable[[Context], tuple[str, Any]]]] = [
     ("indices", _stage_indices),
@@ -487,6 +508,7 @@ STAGES: list[tuple[str, Callable[[Context], tuple[str, Any]]]] = [
     ("campaign", _stage_campaign),
     ("optimisers", _stage_optimisers),
     ("single_objective", _stage_single_objective),
+    ("stiffness", _stage_stiffness),
 ]
 
 
