@@ -104,7 +104,7 @@ nav:
   # Tutorial: examples/tutorial.ipynb (rendered with mkdocs-jupyter) goes here.
   - Evaluate a design:
       - The mechanism model: model.md
-      # Stiffness: stiffness.md goes here (legs with a body: a section of model.md).
+      - Stiffness as the specimen sees it: stiffness.md
       - Fixed posture or posture adjustment: posture.md
       - Calibration of the rig defaults: calibration.md
   - Design study:
