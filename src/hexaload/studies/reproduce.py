@@ -488,7 +488,7 @@ def _stage_stiffness(ctx: Context):
         "rho_gsi_axial": res.correlations[0]["all"]["rho"],
         "paper_rule": pick("paper_rule"),
         "realistic_rule": pick("realistic_rule"),
-        "changes": sel["changes_from_paper_rule"],
+        "changes": sel["realistic_rule_changes_from_paper_rule"],
     }
 
 
