@@ -1,22 +1,39 @@
 """The explorer's Dash application: fields and sliders in, the full model's answer out.
 
-Layout: on the left the five genes (slider and text field each), the rig parameters, the pose
-(φ, ψ) and an optional actuator rating; on the right the indices (WSI, GSI, GLI and what limits
-the WSI, where), the boundary profile with the regular cap and the pose, the mechanism at the
-pose (legs coloured by their force at the test force, flagged legs dashed), and with a run
-folder its front (click a point to load the design). A bad field shows a message in the page
-(``#hx-message``) and keeps the last good view.
+Layout: on the left the five genes (slider and text field each), the rig parameters, a
+collapsible "physical rig" section (leg bodies, clearance, masses, gravity, test-force sense;
+SPEC §11), the pose (φ, ψ) and an optional actuator rating; on the right the indices (WSI, GSI,
+GLI, the smallest leg clearance, the peak push and pull leg forces, and what limits the WSI,
+where, with the two bodies of an interference), the pose (smallest clearance and its pair, the
+colliding pairs, each leg's push/pull force with gravity), the boundary profile with the regular
+cap and the pose, the mechanism at the pose (:mod:`hexaload.explorer.mechanism_view`: the
+bodies as capsules of their diameters, coloured by force, colliding ones magenta), and with a
+run folder its front (click a point to load the design). A bad field shows a message in the
+page (``#hx-message``) and keeps the last good view.
 
 Dash serves its scripts from the installed package (``serve_locally=True``), so the page makes
-no request outside the machine; the figures come from :mod:`hexaload.plotting.interactive`.
+no request outside the machine.
 """
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Any
 
-from hexaload.explorer.state import GENE_FIELDS, RIG_FIELDS, default_values, evaluate_view
+import numpy as np
+
+from hexaload.explorer.state import (
+    CHOICE_FIELDS,
+    DERIVED_DEFAULTS,
+    FIELD_NAMES,
+    GENE_FIELDS,
+    PHYSICAL_FIELDS,
+    RIG_FIELDS,
+    default_values,
+    evaluate_view,
+    has_physical_values,
+)
 from hexaload.model.design import Design, Rig
 from hexaload.model.vocabulary import GENE_LABELS, GENE_NAMES
 
@@ -43,8 +60,8 @@ body { margin:0; font: 14px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, H
 #hx-message { min-height: 0; }
 .hx-error { background:#fdecea; border:1px solid #f5a6a0; color:#8a1c1c; padding: 8px 10px; border-radius: 6px; margin: 6px 0; }
 .hx-cards { display:flex; gap: 10px; flex-wrap: wrap; margin: 4px 0 8px 0; }
-.hx-card { border:1px solid #d8dde6; border-radius: 8px; padding: 6px 14px; min-width: 150px; }
-.hx-card .k { color:#5b6473; font-size: 12px; } .hx-card .v { font-size: 22px; font-weight: 600; }
+.hx-card { border:1px solid #d8dde6; border-radius: 8px; padding: 5px 12px; min-width: 118px; }
+.hx-card .k { color:#5b6473; font-size: 12px; } .hx-card .v { font-size: 20px; font-weight: 600; }
 .hx-stale .hx-card .v { color:#9aa1ad; }
 .hx-limit { color:#1d2330; margin: 2px 0 6px 0; }
 .hx-plots { display:grid; grid-template-columns: 1fr 1.25fr; gap: 10px; }
@@ -53,6 +70,11 @@ table.hx-legs { border-collapse: collapse; font-size: 12.5px; margin: 6px 0; }
 table.hx-legs td, table.hx-legs th { border:1px solid #d8dde6; padding: 2px 8px; text-align:right; }
 table.hx-legs tr.bad td { background:#fff2e0; }
 table.hx-legs td:last-child { text-align:left; }
+details.hx-physical { margin: 10px 0 0 0; border:1px solid #d8dde6; border-radius: 6px; padding: 2px 8px 6px 8px; background:#fbfcfe; }
+details.hx-physical > summary { cursor: pointer; font-size: 14px; font-weight: 600; text-transform: uppercase; letter-spacing: .04em; color:#5b6473; padding: 4px 0; }
+.hx-physical .hx-sub { font-size: 12px; color:#5b6473; margin: 6px 0 2px 0; }
+.hx-pose p { margin: 3px 0; }
+.hx-colliding { color:#8a1c6e; }
 """
 
 _INDEX = """<!DOCTYPE html>
@@ -75,41 +97,101 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
+def _shown(x: float, fmt: str) -> str:
+    """A number as shown in a card ("—" where the model leaves it undefined, NaN)."""
+    return fmt.format(x) if np.isfinite(x) else "—"
+
+
+def _card(html, key: str, text: str, ident: str, value: float, title: str = ""):
+    return html.Div([html.Div(key, className="k"), html.Div(text, className="v", id=ident, **{"data-value": repr(float(value))})],
+                    className="hx-card", title=title)
+
+
 def _indices_children(html, view) -> list:
     ix = view.indices
     where = ""
-    if ix["wsi_limit"] not in ("psi_search_max", "no_home_pose"):
+    if ix["wsi_limit"] not in ("psi_search_max", "no_home_pose", "barrel_too_long", "diameters_not_nested"):
         where = f" at φ = {ix['limit_azimuth_deg']:g}° (and its 120° / mirror images)"
         if ix["limit_leg"]:
             where += f", leg {ix['limit_leg']}"
+    pair = []
+    if ix["limit_pair"]:
+        pair = [" (", html.Span(ix["limit_pair"], id="hx-limit-pair"), ")"]
     cards = [
-        ("WSI", f"{ix['wsi_deg']:.3f}°", "hx-wsi", ix["wsi_deg"]),
-        ("GSI", f"{ix['gsi_kn_per_um']:.4f} kN/µm", "hx-gsi", ix["gsi_kn_per_um"]),
-        ("GLI", f"{ix['gli']:.4f}", "hx-gli", ix["gli"]),
+        ("WSI", _shown(ix["wsi_deg"], "{:.3f}°"), "hx-wsi", ix["wsi_deg"], ""),
+        ("GSI", _shown(ix["gsi_kn_per_um"], "{:.4f} kN/µm"), "hx-gsi", ix["gsi_kn_per_um"], ""),
+        ("GLI", _shown(ix["gli"], "{:.4f}"), "hx-gli", ix["gli"], ""),
+        ("min leg clearance", _shown(ix["min_leg_clearance_mm"], "{:.2f} mm"), "hx-min-clearance", ix["min_leg_clearance_mm"],
+         "smallest clearance of the 72 body pairs over the cap's pose set (with every diameter 0: of the axes)"),
+        ("peak push", _shown(ix["peak_push_force_n"], "{:.0f} N"), "hx-peak-push", ix["peak_push_force_n"],
+         "largest leg force pushing the platform over the cap's pose set, with gravity"),
+        ("peak pull", _shown(ix["peak_pull_force_n"], "{:.0f} N"), "hx-peak-pull", ix["peak_pull_force_n"],
+         "largest leg force pulling the platform over the cap's pose set, with gravity"),
     ]
-    pose = view.pose
-    state = "feasible" if pose["feasible"] else "infeasible: " + ", ".join(v.replace("_", " ") for v in pose["violations"])
-    rows = [html.Tr([html.Th(h) for h in ("leg", "force (N)", "length (mm)", "flag")])]
-    for i in range(6):
-        flag = pose["leg_flags"][i]
-        rows.append(html.Tr([html.Td(str(i + 1)), html.Td(f"{pose['leg_forces_N'][i]:+.0f}"),
-                             html.Td(f"{pose['leg_lengths_mm'][i]:.1f}"), html.Td(flag or "—")],
-                            className="bad" if flag else ""))
     return [
-        html.Div([html.Div([html.Div(k, className="k"), html.Div(v, className="v", id=i, **{"data-value": repr(float(x))})],
-                           className="hx-card") for k, v, i, x in cards], className="hx-cards"),
-        html.P([html.B("WSI limited by "), html.Span(ix["wsi_limit"].replace("_", " "), id="hx-limit"), where, "."],
-               className="hx-limit"),
+        html.Div([_card(html, *c) for c in cards], className="hx-cards"),
+        html.P([html.B("WSI limited by "), html.Span(ix["wsi_limit"].replace("_", " "), id="hx-limit"), *pair, where, "."],
+               className="hx-limit", **{"data-limit": ix["limit_text"]}),
         html.P(f"Design {view.design_text} (rod_length, theta_platform, theta_base, radius_ratio, stroke); "
                f"model evaluated in {1000 * view.seconds:.0f} ms.", id="hx-evaluated", **{"data-design": view.design_text}),
-        html.P(f"Pose φ = {view.inputs.phi_deg:g}°, ψ = {view.inputs.psi_deg:g}°: {state}; legs {pose['l_min_mm']:.0f}–"
-               f"{pose['l_max_mm']:.0f} mm, test force {view.inputs.rig.test_force:g} N." + "".join(" " + n for n in view.notes)),
-        html.Table(rows, className="hx-legs"),
+        *_pose_children(html, view),
     ]
+
+
+def _pose_children(html, view) -> list:
+    pose, rig = view.pose, view.inputs.rig
+    state = "feasible" if pose["feasible"] else "infeasible: " + ", ".join(v.replace("_", " ") for v in pose["violations"])
+    w = pose["weight_N"]
+    weight = (f" weight on the platform ({w[0]:.1f}, {w[1]:.1f}, {w[2]:.1f}) N;" if np.isfinite(w).all() and np.any(w != 0) else "")
+    out = [html.P(f"Pose φ = {view.inputs.phi_deg:g}°, ψ = {view.inputs.psi_deg:g}°: {state}; legs {pose['l_min_mm']:.0f}–"
+                  f"{pose['l_max_mm']:.0f} mm, barrels {pose['barrel_length_mm']:.1f} mm; test force "
+                  f"{rig.test_force:g} N ({rig.test_force_sense});{weight}" + "".join(" " + n for n in view.notes),
+                  id="hx-pose-state", **{"data-feasible": str(pose["feasible"]).lower()})]
+    clear, pair = pose["min_clearance_mm"], pose["min_clearance_pair"]
+    what = (f"a condition: at least leg_clearance {pose['leg_clearance_mm']:g} mm" if pose["has_body"]
+            else "every diameter 0: the distance of two axes, not a condition")
+    out.append(html.P([html.B("Smallest clearance at this pose: "),
+                       html.Span(_shown(clear, "{:.2f} mm"), id="hx-pose-clearance", **{"data-value": repr(float(clear))}),
+                       f" ({pair or '—'}; {what})."], **{"data-pair": pair or ""}, id="hx-pose-clearance-line"))
+    if pose["colliding_pairs"]:
+        values = view.state.clearances_mm
+        from hexaload.model.bodies import pair_name
+
+        named = {pair_name(k): float(values[k]) for k in range(len(values))}
+        out.append(html.P([html.B(f"Colliding (below {pose['leg_clearance_mm']:g} mm): "),
+                           "; ".join(f"{p} {named[p]:.2f} mm" for p in pose["colliding_pairs"])],
+                          className="hx-colliding", id="hx-colliding", **{"data-pairs": "|".join(pose["colliding_pairs"])}))
+    senses = pose["senses"]
+    head = ["leg", *[f"F {s} (N)" for s in senses], "length (mm)", "flag"]
+    rows = [html.Tr([html.Th(h) for h in head])]
+    for i in range(6):
+        flag = pose["leg_flags"][i]
+        cells = [html.Td(str(i + 1))]
+        for s in senses:
+            f = float(pose["leg_forces_N"][s][i])
+            cells.append(html.Td(_shown(f, "{:+.1f}"), className=f"hx-f-{s}", **{"data-value": repr(f)}))
+        length = float(pose["leg_lengths_mm"][i])
+        cells += [html.Td(_shown(length, "{:.2f}"), className="hx-len", **{"data-value": repr(length)}), html.Td(flag or "—")]
+        rows.append(html.Tr(cells, className="bad" if flag else ""))
+    out.append(html.Table(rows, className="hx-legs", id="hx-legs",
+                          title="leg forces hold the pose against the test force and gravity; > 0 pushes the platform"))
+    return out
+
+
+@functools.lru_cache(maxsize=1)
+def _white_template() -> dict:
+    """plotly's "plotly_white" template in JSON form (for figures built as dicts; read only)."""
+    import plotly.io as pio
+
+    return pio.templates["plotly_white"].to_plotly_json()
 
 
 def _styled(fig):
-    """The report's look (white template) for a figure of the explorer."""
+    """The report's look (white template) for a figure of the explorer (a plotly Figure, or a
+    figure in JSON form as :mod:`hexaload.explorer.mechanism_view` builds it)."""
+    if isinstance(fig, dict):
+        fig["layout"]["template"] = _white_template()
+        return fig
     fig.update_layout(template="plotly_white")
     return fig
 
@@ -153,9 +235,9 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
     app = dash.Dash(__name__, serve_locally=True, title="hexaload explorer", update_title=None,
                     assets_folder=str(Path(__file__).parent / "_no_assets"), index_string=_INDEX)
 
-    def field(name: str, label: str, value: str, *, slider: tuple | None = None):
+    def field(name: str, label: str, value: str, *, slider: tuple | None = None, placeholder: str | None = None):
         box = dcc.Input(id=f"in-{name}", type="text", value=value, debounce=True, spellCheck=False,
-                        autoComplete="off", name=name)
+                        autoComplete="off", name=name, placeholder=placeholder)
         if slider is None:
             return html.Div([html.Label(label, htmlFor=f"in-{name}"), box], className="hx-row hx-field-only")
         lo, hi, step = slider
@@ -163,11 +245,28 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
                         updatemode="mouseup", tooltip={"placement": "bottom", "always_visible": False})
         return html.Div([html.Label(label, htmlFor=f"in-{name}"), sl, box], className="hx-row")
 
+    def choice(name: str):
+        return html.Div([html.Label(name, htmlFor=f"in-{name}"),
+                         dcc.Dropdown(id=f"in-{name}", options=list(CHOICE_FIELDS[name]), value=start[name], clearable=False)],
+                        className="hx-row hx-field-only")
+
+    def unit(u: str) -> str:
+        return f" ({u})" if u else ""
+
     gene_rows = [field(g, GENE_LABELS[g], start[g], slider=(lo, hi, step)) for g, _, lo, hi, step in GENE_FIELDS]
-    rig_rows = [field(k, f"{k} ({u})", start[k]) for k, u in RIG_FIELDS]
-    rig_rows.append(html.Div([html.Label("loading_side", htmlFor="in-loading_side"),
-                              dcc.Dropdown(id="in-loading_side", options=["inboard", "outboard"], value=start["loading_side"],
-                                           clearable=False)], className="hx-row hx-field-only"))
+    rig_rows = [field(k, f"{k}{unit(u)}", start[k]) for k, u in RIG_FIELDS]
+    rig_rows.append(choice("loading_side"))
+    groups = (("leg bodies and clearance (empty: the default)", PHYSICAL_FIELDS[:6]),
+              ("masses (per leg for barrel and rod; centres: moving from P in the platform frame, barrel from B_i, "
+               "rod from A_i)", PHYSICAL_FIELDS[6:14]),
+              ("gravity (base frame)", PHYSICAL_FIELDS[14:]))
+    physical_rows = []
+    for title, fields in groups:
+        physical_rows.append(html.Div(title, className="hx-sub"))
+        physical_rows += [field(k, f"{k}{unit(u)}", start[k], placeholder=DERIVED_DEFAULTS.get(k)) for k, u in fields]
+    physical_rows.append(choice("test_force_sense"))
+    physical = html.Details([html.Summary("Physical rig (SPEC §11)"), *physical_rows], className="hx-physical",
+                            id="hx-physical", open=has_physical_values(base_rig))
     pose_rows = [field("phi_deg", "φ (deg)", start["phi_deg"], slider=(0.0, 360.0, 1.0)),
                  field("psi_deg", "ψ (deg)", start["psi_deg"], slider=(0.0, 60.0, 0.5)),
                  field("rating_N", "leg rating (N, optional)", start["rating_N"])]
@@ -176,6 +275,7 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
         html.Div("Full model, live: change a field (Enter or leave it) or drag a slider.", style={"color": "#5b6473"}),
         html.H2("Design (genes)"), *gene_rows,
         html.H2("Rig"), *rig_rows,
+        physical,
         html.H2("Pose and rating"), *pose_rows,
     ], className="hx-side")
     plots = [dcc.Graph(id="hx-boundary", figure=_styled(first.boundary_figure), style={"height": "470px"}, config={"displaylogo": False}),
@@ -211,7 +311,7 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
     link("phi_deg")
     link("psi_deg")
 
-    names = [*GENE_NAMES, *(k for k, _ in RIG_FIELDS), "loading_side", "phi_deg", "psi_deg", "rating_N"]
+    names = list(FIELD_NAMES)
 
     @app.callback(Output("hx-indices", "children"), Output("hx-indices", "className"), Output("hx-message", "children"),
                   Output("hx-boundary", "figure"), Output("hx-mechanism", "figure"),
