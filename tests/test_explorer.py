@@ -206,7 +206,8 @@ def test_evaluate_view_is_the_full_model():
     assert view.indices["wsi_deg"] == float(ref.wsi_deg)
     assert view.indices["gsi_kn_per_um"] == float(ref.gsi_kn_per_um)
     assert view.indices["gli"] == float(ref.gli)
-    over = [i for i in range(6) if abs(view.pose["leg_forces_N"][i]) > 2000]
+    assert view.pose["senses"] == ["push"]
+    over = [i for i in range(6) if abs(view.pose["leg_forces_N"]["push"][i]) > 2000]
     assert [i for i, f in enumerate(view.pose["leg_flags"]) if "over rating" in f] == over
     assert np.all(np.isfinite(view.pose["leg_lengths_mm"]))
 

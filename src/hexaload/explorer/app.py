@@ -133,7 +133,7 @@ def _indices_children(html, view) -> list:
         html.P([html.B("WSI limited by "), html.Span(ix["wsi_limit"].replace("_", " "), id="hx-limit"), *pair, where, "."],
                className="hx-limit", **{"data-limit": ix["limit_text"]}),
         html.P(f"Design {view.design_text} (rod_length, theta_platform, theta_base, radius_ratio, stroke); "
-               f"model evaluated in {1000 * view.seconds:.0f} ms.", id="hx-evaluated", **{"data-design": view.design_text}),
+               f"model evaluated in {1000 * view.seconds:.0f} ms.", id="hx-evaluated", **{"data-design": view.design_text, "data-key": view.key}),
         *_pose_children(html, view),
     ]
 

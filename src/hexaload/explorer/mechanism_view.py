@@ -72,12 +72,15 @@ def closest_points(p1, q1, p2, q2) -> tuple[np.ndarray, np.ndarray]:
 
 
 def capsule_mesh(start, end, radius: float, *, around: int = _AROUND, cap_rings: int = _CAP_RINGS):
-    """A closed triangle mesh of the capsule of segment ``start -> end`` and ``radius`` (> 0).
+    """A closed, outward-oriented triangle mesh of the capsule of segment ``start -> end`` and
+    ``radius`` (> 0): ``cap_rings`` rings on each hemispherical end, ``around`` facets round.
 
     Returns
     -------
-    vertices : numpy.ndarray, shape (2 (cap_rings + 1) around, 3)
-    faces : numpy.ndarray of int, shape (2 (2 cap_rings + 1) around, 3)
+    vertices : numpy.ndarray, shape (2 cap_rings around + 2, 3)
+        The two poles last.
+    faces : numpy.ndarray of int, shape (4 cap_rings around, 3)
+        Vertex indices, counter-clockwise seen from outside.
     """
     a = np.asarray(start, dtype=float).reshape(3)
     b = np.asarray(end, dtype=float).reshape(3)
@@ -88,21 +91,24 @@ def capsule_mesh(start, end, radius: float, *, around: int = _AROUND, cap_rings:
     u = np.cross(w, helper)
     u /= np.linalg.norm(u)
     v = np.cross(w, u)
-    t0 = np.linspace(-0.5 * np.pi, 0.0, cap_rings + 1)
-    t1 = np.linspace(0.0, 0.5 * np.pi, cap_rings + 1)
+    t0 = np.linspace(-0.5 * np.pi, 0.0, cap_rings + 1)[1:]  # the start's hemisphere without its pole
+    t1 = np.linspace(0.0, 0.5 * np.pi, cap_rings + 1)[:-1]  # the end's, without its pole
     z = np.r_[radius * np.sin(t0), length + radius * np.sin(t1)]  # along the axis from start
     rho = np.r_[radius * np.cos(t0), radius * np.cos(t1)]
     theta = np.linspace(0.0, 2 * np.pi, around, endpoint=False)
     ring = np.cos(theta)[:, None] * u + np.sin(theta)[:, None] * v  # (around, 3)
-    vertices = (a + z[:, None, None] * w + rho[:, None, None] * ring[None, :, :]).reshape(-1, 3)
+    rings = (a + z[:, None, None] * w + rho[:, None, None] * ring[None, :, :]).reshape(-1, 3)
     n_rings = len(z)
+    south, north = n_rings * around, n_rings * around + 1
+    vertices = np.vstack([rings, a - radius * w, b + radius * w])
     k = np.arange(around)
-    faces = []
+    kn = (k + 1) % around
+    faces = [np.stack([np.full(around, south), kn, k], axis=1)]
     for r in range(n_rings - 1):
-        i0, i1 = r * around + k, (r + 1) * around + k
-        j0, j1 = r * around + (k + 1) % around, (r + 1) * around + (k + 1) % around
-        faces.append(np.stack([i0, j0, i1], axis=1))
-        faces.append(np.stack([j0, j1, i1], axis=1))
+        i0, i1, j0, j1 = r * around + k, (r + 1) * around + k, r * around + kn, (r + 1) * around + kn
+        faces += [np.stack([i0, j0, i1], axis=1), np.stack([j0, j1, i1], axis=1)]
+    top = (n_rings - 1) * around
+    faces.append(np.stack([top + k, top + kn, np.full(around, north)], axis=1))
     return vertices, np.concatenate(faces)
 
 

@@ -181,10 +181,13 @@ def _rig_data(values: Mapping[str, Any], base: Rig, errors: list[str]) -> dict[s
             continue
         text = str(values[k] if values[k] is not None else "").strip()
         value: Any = None if (text == "" and k in DERIVED_DEFAULTS) else _value(text)
+        if value is not None and not isinstance(value, float):
+            # named here: the rig would name a vector's component "gravity item 1", and a text
+            # is not "a TOML string to write without quotes" in a page; a number out of range
+            # is the rig's message (with the range)
+            errors.append(f"{k}: a number is expected, got the string {text!r}")
+            continue
         if k in _COMPONENT_OF:
-            if not isinstance(value, float):  # name the component, not "gravity item 1"
-                errors.append(f"{k}: a number is expected, got {text!r}")
-                continue
             vec, i = _COMPONENT_OF[k]
             vectors[vec][i] = value
         else:
@@ -223,13 +226,11 @@ def parse_inputs(values: Mapping[str, Any], base_rig: Rig | None = None) -> Expl
     except ValidationError as exc:
         errors.append(format_validation_error(exc))
     base = Rig() if base_rig is None else base_rig
-    n_before = len(errors)
-    data = _rig_data(values, base, errors)
-    if len(errors) == n_before:
-        try:
-            rig = Rig(**data)
-        except ValidationError as exc:
-            errors.append(format_validation_error(exc))
+    data = _rig_data(values, base, errors)  # a text that is no number: named, and the base's value kept
+    try:
+        rig = Rig(**data)
+    except ValidationError as exc:
+        errors.append(format_validation_error(exc))
     psi_max = rig.psi_search_max if rig is not None else base.psi_search_max
     pose = []
     for name, (lo, hi) in (("phi_deg", (0.0, 360.0)), ("psi_deg", (0.0, psi_max))):
@@ -280,6 +281,10 @@ class ExplorerView:
     boundary_figure, mechanism_figure : plotly.graph_objects.Figure
     seconds : float
         Model evaluation time (without drawing).
+    key : str
+        What was evaluated, as JSON (design, every numeric rig parameter, the choices, the
+        pose); the page shows it in ``#hx-evaluated``'s ``data-key`` and the mechanism figure's
+        ``layout.meta.key``, so a test knows when the page shows a given input.
     notes : list of str
     """
 
@@ -291,7 +296,17 @@ class ExplorerView:
     boundary_figure: Any
     mechanism_figure: Any
     seconds: float
+    key: str = ""
     notes: list[str] = field(default_factory=list)
+
+
+def _inputs_key(inp: ExplorerInputs, design_text: str) -> str:
+    import json
+
+    rig = {k: (None if math.isnan(v) else v) for k, v in inp.rig.numeric_values().items()}
+    rig.update({k: getattr(inp.rig, k) for k in CHOICE_FIELDS})
+    return json.dumps({"design": design_text, "rig": rig, "phi_deg": inp.phi_deg, "psi_deg": inp.psi_deg,
+                       "rating_N": inp.rating_N}, sort_keys=True)
 
 
 def _leg_flags(state, pose_forces: Mapping[str, np.ndarray], rating: float | None, colliding: list[int]) -> list[str]:
@@ -377,6 +392,7 @@ def evaluate_view(values: Mapping[str, Any], base_rig: Rig | None = None) -> Exp
                      f"is not shorter than l_min {float(mech.l_min):g} mm (no room for the rod)")
     seconds = time.perf_counter() - t0
     design_text = ",".join(f"{v:.6g}" for v in x)
+    key = _inputs_key(inp, design_text)
     finite = np.isfinite(st.clearances_mm)
     if finite.any():
         min_clear, min_pair = st.min_clearance
@@ -417,7 +433,7 @@ def evaluate_view(values: Mapping[str, Any], base_rig: Rig | None = None) -> Exp
         gravity=(np.asarray(inp.rig.gravity, dtype=float), st.position_mm + r @ np.asarray(inp.rig.moving_com, dtype=float))
         if masses > 0 else None,
         title=f"φ = {inp.phi_deg:g}°, ψ = {inp.psi_deg:g}°: legs coloured by force ({sense} {inp.rig.test_force:g} N, gravity)",
-        meta={"design": design_text, "phi_deg": inp.phi_deg, "psi_deg": inp.psi_deg},
+        meta={"design": design_text, "phi_deg": inp.phi_deg, "psi_deg": inp.psi_deg, "key": key},
     )
     return ExplorerView(inputs=inp, indices=indices, design_text=design_text, pose=pose, state=st, boundary_figure=bfig,
-                        mechanism_figure=mfig, seconds=seconds, notes=notes)
+                        mechanism_figure=mfig, seconds=seconds, key=key, notes=notes)
