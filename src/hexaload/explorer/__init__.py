@@ -1,15 +1,18 @@
 """The explorer: a local web application over the full model (``hexaload explore``).
 
 Its own layer between the command line and the studies: it reads run folders through
-:mod:`hexaload.studies.report` and draws with :mod:`hexaload.plotting.interactive`. Dash is an
-optional extra (``pip install "hexaload[explore]"``) imported only when the app is built.
+:mod:`hexaload.studies.report` and draws with :mod:`hexaload.plotting.interactive` (the boundary,
+the fronts) and :mod:`hexaload.explorer.mechanism_view` (the mechanism with its leg bodies).
+Dash is an optional extra (``pip install "hexaload[explore]"``) imported only when the app is built.
 
-=====================================  =========================================================
-:mod:`~hexaload.explorer.state`        :func:`parse_inputs`, :func:`evaluate_view` — the page's
-                                       fields to the model's answer and figures (no Dash)
-:mod:`~hexaload.explorer.app`          :func:`build_app` — the Dash application
-:mod:`~hexaload.explorer.server`       :func:`serve`, :func:`free_port` — 127.0.0.1 only
-=====================================  =========================================================
+==========================================  =========================================================
+:mod:`~hexaload.explorer.state`             :func:`parse_inputs`, :func:`evaluate_view` — the page's
+                                            fields to the model's answer and figures (no Dash)
+:mod:`~hexaload.explorer.mechanism_view`    :func:`mechanism_bodies_3d` — the mechanism at a pose with
+                                            its leg bodies as capsules (plotly JSON; no Dash)
+:mod:`~hexaload.explorer.app`               :func:`build_app` — the Dash application
+:mod:`~hexaload.explorer.server`            :func:`serve`, :func:`free_port` — 127.0.0.1 only
+==========================================  =========================================================
 """
 
 from hexaload.explorer.app import DASH_EXTRA_MESSAGE, build_app, require_dash

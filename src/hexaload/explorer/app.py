@@ -143,8 +143,9 @@ def _pose_children(html, view) -> list:
     state = "feasible" if pose["feasible"] else "infeasible: " + ", ".join(v.replace("_", " ") for v in pose["violations"])
     w = pose["weight_N"]
     weight = (f" weight on the platform ({w[0]:.1f}, {w[1]:.1f}, {w[2]:.1f}) N;" if np.isfinite(w).all() and np.any(w != 0) else "")
+    barrels = f", barrels {pose['barrel_length_mm']:.1f} mm" if pose["has_body"] else ""
     out = [html.P(f"Pose φ = {view.inputs.phi_deg:g}°, ψ = {view.inputs.psi_deg:g}°: {state}; legs {pose['l_min_mm']:.0f}–"
-                  f"{pose['l_max_mm']:.0f} mm, barrels {pose['barrel_length_mm']:.1f} mm; test force "
+                  f"{pose['l_max_mm']:.0f} mm{barrels}; test force "
                   f"{rig.test_force:g} N ({rig.test_force_sense});{weight}" + "".join(" " + n for n in view.notes),
                   id="hx-pose-state", **{"data-feasible": str(pose["feasible"]).lower()})]
     clear, pair = pose["min_clearance_mm"], pose["min_clearance_pair"]
