@@ -462,3 +462,23 @@ def test_closest_points_are_at_the_models_segment_distance():
         want = float(segment_distance(p1, q1, p2, q2))
         assert float(np.linalg.norm(x1 - x2)) == pytest.approx(want, rel=1e-12, abs=1e-9)
         assert float(point_segment_distance(x1, p1, q1)) < 1e-9 and float(point_segment_distance(x2, p2, q2)) < 1e-9
+
+
+def test_no_home_pose_and_no_room_for_the_rod_are_shown_not_raised():
+    import plotly.graph_objects as go
+
+    from hexaload.explorer.state import default_values, evaluate_view
+    from hexaload.model import Rig
+
+    rig = Rig(base_radius=1000.0)  # r/R 0.5, stroke 50: the home legs are shorter than the joints' offset
+    view = evaluate_view(dict(default_values(None, rig), radius_ratio="0.5", stroke="50"), rig)
+    assert view.indices["wsi_limit"] == "no_home_pose" and np.isnan(view.indices["min_leg_clearance_mm"])
+    assert any("no home pose" in n for n in view.notes)
+    assert np.isnan(view.pose["min_clearance_mm"]) and view.pose["min_clearance_pair"] is None
+    fig = view.mechanism_figure
+    go.Figure(fig)
+    assert not [t for t in fig["data"] if t["type"] == "mesh3d"]  # no pose: no bodies drawn
+    rig = _fat_rig(barrel_length=460.0)  # l_min = 450 mm
+    view = evaluate_view(default_values(None, rig), rig)
+    assert view.indices["wsi_limit"] == "barrel_too_long" and view.pose["violations"] == ["bodies_fit"]
+    assert any("barrel_length 460 mm is not shorter than l_min 450 mm" in n for n in view.notes)
