@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import PageWatch, chromium_context, run_cli
-from tests.test_explorer import STARTUP_TIMEOUT_S, _free_port, _wait_listening
+from tests.test_explorer import _free_port, _wait_listening
 
 #: A 25 kN-class rig: Ø160 barrels on a Ø100 bore, Ø70 rods, a Ø80 loading rod, 400 kg moving
 #: mass off the axis, 40 kg barrels and 15 kg rods, gravity slightly tilted, both senses.
@@ -41,6 +41,9 @@ FAT_RIG = {
     "test_force_sense": "both",
 }
 BASELINE = "300,25,25,0.9,350"
+#: The server evaluates the first view before it listens: after a change of the model the
+#: compiled kernel is rebuilt then (over 90 s on this 2-core machine under a load of 9).
+STARTUP_TIMEOUT_S = 300.0
 COLLIDING = "#ff00ff"
 
 
