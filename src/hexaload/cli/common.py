@@ -99,6 +99,17 @@ PARAMETER_FLAGS: dict[str, str] = {
     "scheduler": "--scheduler",
     "scheduler_file": "--scheduler-file",
     "seeds": "--seeds",
+    "candidates": "--candidates",
+    "max_angle_deg": "--max-angle",
+    "max_translation_mm": "--max-translation",
+    "margin_mm": "--margin",
+    "tracker_sigma_mm": "--tracker-sigma-mm",
+    "tracker_sigma_deg": "--tracker-sigma-deg",
+    "encoder_sigma_mm": "--encoder-sigma",
+    "nominal_rig": "--nominal-rig",
+    "joint_sigma_mm": "--joint-sigma",
+    "offset_sigma_mm": "--offset-sigma",
+    "rig_seed": "--rig-seed",
 }
 
 #: Per command (its words as typed: ``"calibrate"``, ``"campaign plan"``): the library
