@@ -128,6 +128,7 @@ nav:
           - hexaload.execution: api/execution.md
           - hexaload.campaign: api/campaign.md
           - hexaload.studies: api/studies.md
+          - hexaload.export: api/export.md
   - Developer guide:
       - Architecture: architecture.md
       - Testing: testing.md

@@ -34,6 +34,7 @@ FACES = (
     "hexaload.execution",
     "hexaload.campaign",
     "hexaload.studies",
+    "hexaload.export",
 )
 BUILD_TIMEOUT_S = 300
 

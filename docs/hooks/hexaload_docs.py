@@ -48,6 +48,7 @@ API_PACKAGES = (
     "hexaload.execution",
     "hexaload.campaign",
     "hexaload.studies",
+    "hexaload.export",
 )
 #: Modules outside the faces that users import directly (``<!-- hexaload:api-module ... -->``).
 API_MODULES = ("hexaload.studies.study_file", "hexaload.studies.design")
