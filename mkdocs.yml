@@ -13,7 +13,8 @@ validation:
     omitted_files: warn
   links:
     anchors: warn
-# `mkdocs serve` rebuilds when a docstring changes (and, through the hook, the README).
+# `mkdocs serve` rebuilds when a docstring changes (and, through the hook, the README and the
+# tutorial notebook).
 watch:
   - src
 exclude_docs: |
@@ -47,6 +48,14 @@ plugins:
   # Search from file:// (the index is shipped as a script, not fetched) and no external assets.
   - offline
   - autorefs
+  # The tutorial notebook (examples/tutorial.ipynb, added to the site's files by the hook) as a
+  # page, rendered as stored (without outputs) and not run: tests/test_notebook.py runs it.
+  # No cache: it would be written into the repository (.cache/).
+  - mkdocs-jupyter:
+      include: ["examples/tutorial.ipynb"]
+      ignore: ["*.md"]  # not read as jupytext notebooks (saves reading every page twice)
+      execute: false
+      cache: false
   - mkdocstrings:
       default_handler: python
       handlers:
@@ -101,7 +110,7 @@ markdown_extensions:
 # them here when they exist (a page in the nav that does not exist fails the strict build).
 nav:
   - Home: index.md
-  # Tutorial: examples/tutorial.ipynb (rendered with mkdocs-jupyter) goes here.
+  - Tutorial: tutorial.ipynb
   - Evaluate a design:
       - The mechanism model: model.md
       - Stiffness as the specimen sees it: stiffness.md

@@ -4,6 +4,8 @@ name of the package faces, nothing loaded from outside the machine, and the buil
 in headless Chromium (Debian's chromium via playwright, as ``tests/test_report_html.py``) from
 ``file://`` and from a server on 127.0.0.1: pages render without console errors, every
 request outside the site is aborted and recorded, and the search box finds ``compute_indices``.
+The tutorial notebook (``examples/tutorial.ipynb``) is a page of the site, rendered as stored
+(``tests/test_notebook.py`` runs it).
 """
 
 from __future__ import annotations
@@ -56,12 +58,40 @@ def test_site_builds_strictly_with_every_page(site):
     out, log = site
     assert "WARNING" not in log
     for page in ("index.html", "cli.html", "real-rig.html", "model.html", "design-study.html", "campaign.html",
-                 "scaling.html", "architecture.html", "testing.html", "search/search_index.js",
+                 "scaling.html", "architecture.html", "testing.html", "tutorial.html", "search/search_index.js",
                  *(f"api/{face.split('.')[1]}.html" for face in FACES)):
         assert (out / page).is_file(), page
     # every Markdown page of docs/ is a page of the site
     for md in (REPO / "docs").glob("*.md"):
         assert (out / md.with_suffix(".html").name).is_file(), md.name
+
+
+def test_tutorial_page_is_the_notebook_as_stored(site):
+    """Every cell of examples/tutorial.ipynb on the page, in order, not run (no outputs), without
+    nbconvert's scripts from a CDN; the notebook itself is not copied into the site."""
+    import nbformat
+
+    out, _ = site
+    page = (out / "tutorial.html").read_text(encoding="utf-8")
+    text = " ".join(html.unescape(re.sub(r"<[^>]+>", "", page)).split())
+    nb = nbformat.read(REPO / "examples" / "tutorial.ipynb", as_version=4)
+    where = 0
+    for cell in nb.cells:
+        # the first line of each cell, in the order of the cells (Markdown: its text, without the
+        # heading's #s, the code's backticks and the emphasis)
+        first = " ".join(re.sub(r"[`*]", "", cell.source.splitlines()[0].lstrip("# ")).split())
+        found = text.find(first, where)
+        assert found >= 0, first
+        where = found
+    # the code cells' classes (nbconvert nests each in a div of the same class without an id)
+    code_cells = re.findall(r'<div class="jp-Cell jp-CodeCell([^"]*)" id=', page)
+    assert len(code_cells) == sum(c.cell_type == "code" for c in nb.cells)
+    assert all("jp-mod-noOutputs" in classes for classes in code_cells)
+    assert "cdnjs" not in page and "mathjax" not in page.lower()
+    assert not list(out.rglob("*.ipynb"))
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert re.search(r'<a [^>]*href="tutorial.html"[^>]*>\s*(<span[^>]*>)?\s*Tutorial', index)  # the nav
+    assert '<td><a href="tutorial.html">Tutorial</a>' in index  # index.md's link to tutorial.ipynb
 
 
 class _Tables(HTMLParser):
@@ -229,6 +259,13 @@ def _check_site(page, base, shots, allowed):
     targets = {(urlsplit(h).path.rpartition("/")[2], urlsplit(h).fragment) for h in hrefs}  # ?h=…: highlight
     assert ("model.html", "hexaload.model.indices.compute_indices") in targets, hrefs
     page.screenshot(path=str(shots / "search.png"))
+    # the tutorial notebook's page: its headings and code drawn with the theme
+    page.goto(base + "tutorial.html")
+    page.wait_for_load_state("load")
+    assert page.inner_text("article h1").rstrip("¶").strip().startswith("Tutorial")
+    assert page.locator(".jp-CodeCell[id]").count() >= 8
+    assert page.locator("article h2").count() >= 5
+    page.screenshot(path=str(shots / "tutorial.png"))
     assert watch.external == []
     assert watch.errors == []
 

@@ -22,6 +22,12 @@ neither the command reference nor the API pages can drift from their sources:
 
 The names are read from the imported packages (under ``mkdocs serve``, which keeps them
 imported, a change of an ``__all__`` shows after a restart).
+
+Notebooks outside ``docs/`` (:data:`NOTEBOOKS`: ``examples/tutorial.ipynb``) are added to the
+site's files as they are, without a copy, before mkdocs-jupyter turns them into pages (it renders
+them without running them, ``execute: false``); the scripts nbconvert puts into such a page that
+would load MathJax or mermaid.js from a CDN are taken out (the notebooks use neither LaTeX nor
+mermaid diagrams), so the site loads nothing from outside the machine.
 """
 
 from __future__ import annotations
@@ -35,6 +41,8 @@ from pathlib import Path
 
 import griffe
 from mkdocs.exceptions import PluginError
+from mkdocs.plugins import event_priority
+from mkdocs.structure.files import File
 
 _MARKER = re.compile(
     r"^<!-- hexaload:(?P<kind>readme|readme-table|readme-paragraph|api|api-module) (?P<arg>[^>]+?) -->[ \t]*$", re.M
@@ -53,8 +61,40 @@ API_PACKAGES = (
 API_MODULES = ("hexaload.studies.study_file", "hexaload.studies.design")
 
 
+#: Notebooks of the site, in the repository; each is a page named after its file (``tutorial.ipynb``).
+NOTEBOOKS = ("examples/tutorial.ipynb",)
+#: What nbconvert puts into a notebook's page that would load scripts from a CDN: the MathJax
+#: loader, and the module that imports mermaid.js when the page has mermaid diagrams.
+_CDN_SCRIPTS = (
+    re.compile(r"<!-- Load mathjax -->.*?<!-- End of mathjax configuration -->", re.S),
+    re.compile(r"<script type=\"module\">(?:(?!</script>).)*?\.jp-Mermaid(?:(?!</script>).)*</script>", re.S),
+)
+
+
 def _root(config) -> Path:
     return Path(config.config_file_path).resolve().parent
+
+
+@event_priority(100)  # before mkdocs-jupyter's on_files, which makes pages of the notebooks
+def on_files(files, config, **kwargs):
+    root = _root(config)
+    for path in NOTEBOOKS:
+        source = root / path
+        if not source.is_file():
+            raise PluginError(f"the notebook {path} of the site (docs/hooks/hexaload_docs.py NOTEBOOKS) does not exist")
+        # a file of the source folder itself (not File.generated: mkdocs-jupyter's wrapper finds the
+        # source through src_dir)
+        files.append(File(source.name, src_dir=str(source.parent), dest_dir=config.site_dir,
+                          use_directory_urls=config.use_directory_urls))
+    return files
+
+
+def on_page_content(html, page, config, files, **kwargs):
+    """A notebook's page without nbconvert's scripts from a CDN (:data:`_CDN_SCRIPTS`)."""
+    if page.file.src_uri in {Path(p).name for p in NOTEBOOKS}:
+        for pattern in _CDN_SCRIPTS:
+            html = pattern.sub("", html)
+    return html
 
 
 def on_page_markdown(markdown, page, config, files, **kwargs):
@@ -79,8 +119,11 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
 
 
 def on_serve(server, config, builder, **kwargs):
-    """``mkdocs serve`` rebuilds when the README (the command reference's source) changes."""
+    """``mkdocs serve`` rebuilds when the README (the command reference's source) or a notebook
+    changes."""
     server.watch(str(_root(config) / "README.md"))
+    for path in NOTEBOOKS:
+        server.watch(str(_root(config) / path))
     return server
 
 
