@@ -1,11 +1,12 @@
 """The tutorial notebook (``examples/tutorial.ipynb``), run top to bottom as a rig engineer runs it.
 
-nbclient executes every cell in a fresh ``python3`` kernel of this interpreter (jupyter_client
-starts a kernelspec whose command is ``python`` with ``sys.executable``), its working directory
-and ``TMPDIR`` in a temporary folder: a cell that raises fails the test. The figures it shows are
-checked against the files the notebook wrote (the front against the study's ``front.csv``, the
-CAD preview against the parts of the selected design), and the repository is left as it was.
-The notebook takes about 35 s on 2 cores (the design study about 20 s of it).
+nbclient executes every cell in a fresh ``python3`` kernel of this interpreter (a kernelspec
+``python3`` running ``sys.executable``, first on ``JUPYTER_PATH``, so no other kernel of that name
+on the machine is taken), its working directory and ``TMPDIR`` in a temporary folder: a cell that
+raises fails the test. The figures it shows are checked against the files the notebook wrote
+(the front against the study's ``front.csv``, the CAD preview against the parts of the selected
+design), and the repository is left as it was. The notebook takes about 35–40 s on 2 cores (the
+design study about 20 s of it).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import csv
 import json
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -45,12 +47,22 @@ def executed(tmp_path_factory):
     from nbclient import NotebookClient
 
     where = tmp_path_factory.mktemp("notebook")
+    jupyter = tmp_path_factory.mktemp("jupyter")
+    spec = jupyter / "kernels" / "python3"
+    spec.mkdir(parents=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "Python 3 (this interpreter)", "language": "python",
+    }), encoding="utf-8")
     nb = nbformat.read(NOTEBOOK, as_version=4)
     before = _repo_state()
-    client = NotebookClient(nb, kernel_name="python3", timeout=CELL_TIMEOUT_S, allow_errors=False,
-                            resources={"metadata": {"path": str(where)}})
-    # raises CellExecutionError, naming the cell and its traceback, when a cell fails
-    client.execute(env={**os.environ, "TMPDIR": str(where), "MPLBACKEND": "module://matplotlib_inline.backend_inline"})
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("JUPYTER_PATH", str(jupyter))
+        client = NotebookClient(nb, kernel_name="python3", timeout=CELL_TIMEOUT_S, allow_errors=False,
+                                resources={"metadata": {"path": str(where)}})
+        # raises CellExecutionError, naming the cell and its traceback, when a cell fails
+        client.execute(env={**os.environ, "TMPDIR": str(where),
+                            "MPLBACKEND": "module://matplotlib_inline.backend_inline"})
     return nb, where, before, _repo_state()
 
 
