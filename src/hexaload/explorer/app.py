@@ -9,7 +9,9 @@ colliding pairs, each leg's push/pull force with gravity), the boundary profile 
 cap and the pose, the mechanism at the pose (:mod:`hexaload.explorer.mechanism_view`: the
 bodies as capsules of their diameters, coloured by force, colliding ones magenta), and with a
 run folder its front (click a point to load the design). A bad field shows a message in the
-page (``#hx-message``) and keeps the last good view.
+page (``#hx-message``) and keeps the last good view. The button ``#hx-download-button`` sends
+the glTF (``.glb``) of the fields' design and rig at the pose shown
+(:mod:`hexaload.explorer.download`); what it sent, or why not, shows in ``#hx-download-message``.
 
 Dash serves its scripts from the installed package (``serve_locally=True``), so the page makes
 no request outside the machine.
@@ -75,6 +77,11 @@ details.hx-physical > summary { cursor: pointer; font-size: 14px; font-weight: 6
 .hx-physical .hx-sub { font-size: 12px; color:#5b6473; margin: 6px 0 2px 0; }
 .hx-pose p { margin: 3px 0; }
 .hx-colliding { color:#8a1c6e; }
+.hx-export { margin: 6px 0 0 0; }
+.hx-export button { font: inherit; padding: 5px 12px; border:1px solid #3d5a80; border-radius: 6px; background:#3d5a80; color:#fff; cursor:pointer; }
+.hx-export button:hover { background:#2c4463; }
+.hx-export .hx-sub { font-size: 12px; color:#5b6473; margin: 4px 0; }
+.hx-download-note { font-size: 12px; color:#1d5a2e; margin: 6px 0; overflow-wrap:anywhere; }
 """
 
 _INDEX = """<!DOCTYPE html>
@@ -220,6 +227,7 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
     dash = require_dash()
     from dash import Input, Output, State, ctx, dcc, html, no_update
 
+    from hexaload.explorer.download import GLB_MEDIA_TYPE, ExportUnavailable, gltf_download
     from hexaload.plotting.interactive import front_projections
 
     fronts = None
@@ -278,6 +286,15 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
         html.H2("Rig"), *rig_rows,
         physical,
         html.H2("Pose and rating"), *pose_rows,
+        html.H2("Export"),
+        html.Div([
+            html.Div("The rig of these fields at the pose (φ, ψ) shown, as binary glTF: named parts "
+                     "(platform, legI/barrel, …), mm, base frame.", className="hx-sub"),
+            html.Button("Download glTF (.glb)", id="hx-download-button", n_clicks=0, type="button",
+                        title="the design, rig and pose of the fields (hexaload export --format gltf)"),
+            dcc.Download(id="hx-download"),
+            html.Div(id="hx-download-message", role="status"),
+        ], className="hx-export"),
     ], className="hx-side")
     plots = [dcc.Graph(id="hx-boundary", figure=_styled(first.boundary_figure), style={"height": "470px"}, config={"displaylogo": False}),
              dcc.Graph(id="hx-mechanism", figure=_styled(first.mechanism_figure), style={"height": "560px"}, config={"displaylogo": False})]
@@ -326,6 +343,20 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
             return no_update, "hx-stale", msg, no_update, no_update
         return (_indices_children(html, view), "", None, _styled(view.boundary_figure),
                 _styled(view.mechanism_figure))
+
+    @app.callback(Output("hx-download", "data"), Output("hx-download-message", "children"),
+                  Input("hx-download-button", "n_clicks"), *[State(f"in-{n}", "value") for n in names],
+                  prevent_initial_call=True)
+    def _download(_clicks, *texts):
+        values = dict(zip(names, texts, strict=True))
+        try:
+            dl = gltf_download(values, base_rig)
+        except (ValueError, ExportUnavailable) as exc:
+            msg = html.Div([html.B("No glTF: "), str(exc)], className="hx-error", id="hx-download-error")
+            return no_update, msg
+        note = html.Div(["Sent ", dl.note], className="hx-download-note", id="hx-download-note",
+                        **{"data-filename": dl.filename, "data-pose": dl.rig_pose.pose})
+        return dcc.send_bytes(dl.content, dl.filename, type=GLB_MEDIA_TYPE), note
 
     if fronts is not None:
         @app.callback(*[Output(f"in-{g}", "value", allow_duplicate=True) for g in GENE_NAMES],

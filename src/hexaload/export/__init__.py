@@ -6,8 +6,9 @@
 :func:`read_selected`                      the design and rig of a ``selected.json``
 :func:`drawing_sizes`                      the diameters a drawing uses (nominal where 0)
 :func:`mjcf_model`, :func:`write_mjcf`     the closed-chain MuJoCo model (SI units)
-:func:`cad_parts`, :func:`gltf_scene`,     the rig's parts: glTF and STL through trimesh,
-:func:`step_compound`, :func:`write_cad`   STEP through build123d (the ``[cad]`` extra)
+:func:`cad_parts`, :func:`gltf_scene`,     the rig's parts: glTF (also as bytes) and STL
+:func:`gltf_bytes`, :func:`write_cad`,     through trimesh, STEP through build123d (the
+:func:`step_compound`                      ``[cad]`` extra)
 :func:`write_export`, :data:`FORMATS`      any format, written atomically
 =========================================  =================================================
 
@@ -22,6 +23,7 @@ from hexaload.export.cad import (
     Part,
     cad_metadata,
     cad_parts,
+    gltf_bytes,
     gltf_scene,
     step_available,
     step_compound,
@@ -56,6 +58,7 @@ __all__ = [
     "cad_parts",
     "check_format",
     "drawing_sizes",
+    "gltf_bytes",
     "gltf_scene",
     "leg_frame",
     "mjcf_model",

@@ -52,6 +52,7 @@ __all__ = [
     "Part",
     "cad_metadata",
     "cad_parts",
+    "gltf_bytes",
     "gltf_scene",
     "step_available",
     "step_compound",
@@ -226,7 +227,10 @@ def gltf_scene(rp: RigPose):
     return scene
 
 
-def _gltf_bytes(rp: RigPose, binary: bool) -> bytes:
+def gltf_bytes(rp: RigPose, *, binary: bool = True) -> bytes:
+    """The glTF of :func:`gltf_scene` as bytes: binary ``.glb`` (default), or a ``.gltf`` JSON
+    document with its buffers embedded (what :func:`write_cad` writes, and the explorer's
+    download sends)."""
     scene = gltf_scene(rp)
     if binary:
         return scene.export(file_type="glb")
@@ -347,7 +351,7 @@ def write_cad(rp: RigPose, out: str | Path, file_format: str) -> Path:
     """
     out = Path(out)
     if file_format == "gltf":
-        atomic_write_bytes(out, _gltf_bytes(rp, binary=out.suffix.lower() == ".glb"))
+        atomic_write_bytes(out, gltf_bytes(rp, binary=out.suffix.lower() == ".glb"))
     elif file_format == "stl":
         atomic_write_text(out, _stl_text(rp))
     elif file_format == "step":
