@@ -289,7 +289,7 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
         html.H2("Export"),
         html.Div([
             html.Div("The rig of these fields at the pose (φ, ψ) shown, as binary glTF: named parts "
-                     "(platform, legI/barrel, …), mm, base frame.", className="hx-sub"),
+                     "(platform, leg1/barrel, …), mm, base frame.", className="hx-sub"),
             html.Button("Download glTF (.glb)", id="hx-download-button", n_clicks=0, type="button",
                         title="the design, rig and pose of the fields (hexaload export --format gltf)"),
             dcc.Download(id="hx-download"),
@@ -333,16 +333,18 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
 
     @app.callback(Output("hx-indices", "children"), Output("hx-indices", "className"), Output("hx-message", "children"),
                   Output("hx-boundary", "figure"), Output("hx-mechanism", "figure"),
+                  Output("hx-download-message", "children", allow_duplicate=True),
                   *[Input(f"in-{n}", "value") for n in names], prevent_initial_call=True)
     def _evaluate(*texts):
+        # a field changed: what the download button last said is about other values (cleared)
         values = dict(zip(names, texts, strict=True))
         try:
             view = evaluate_view(values, base_rig)
         except ValueError as exc:
             msg = html.Div([html.B("Not evaluated: "), str(exc)], className="hx-error", id="hx-error")
-            return no_update, "hx-stale", msg, no_update, no_update
+            return no_update, "hx-stale", msg, no_update, no_update, None
         return (_indices_children(html, view), "", None, _styled(view.boundary_figure),
-                _styled(view.mechanism_figure))
+                _styled(view.mechanism_figure), None)
 
     @app.callback(Output("hx-download", "data"), Output("hx-download-message", "children"),
                   Input("hx-download-button", "n_clicks"), *[State(f"in-{n}", "value") for n in names],

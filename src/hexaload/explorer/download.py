@@ -47,8 +47,8 @@ class GltfDownload:
     def note(self) -> str:
         """What the page says once the file is sent."""
         rp = self.rig_pose
-        text = f"{self.filename} ({len(self.content) / 1024:.0f} KiB): design {_design_text(rp.design)} at φ = " \
-               f"{rp.phi_deg:g}°, ψ = {rp.psi_deg:g}°, mm, base frame."
+        text = (f"{self.filename} ({len(self.content) / 1024:.0f} KiB): design {_design_text(rp.design)} at "
+                f"φ = {rp.phi_deg:g}°, ψ = {rp.psi_deg:g}°, mm, base frame.")
         if not rp.feasible:
             text += f" The pose violates {', '.join(v.replace('_', ' ') for v in rp.violations)} (exported anyway)."
         return text
