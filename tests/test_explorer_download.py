@@ -260,6 +260,22 @@ def test_gltf_download_is_the_export_of_the_fields():
     assert dl.filename.endswith("_phi200_psi7.5.glb")
     assert dl.filename == "rig_" + "_".join(f"{v:.6g}" for v in inp.design.to_array()) + "_phi200_psi7.5.glb"
     np.testing.assert_array_equal(dl.rig_pose.platform_joints, rp.platform_joints)
+    assert dl.note.startswith(dl.filename) and "exported anyway" not in dl.note
+
+
+def test_an_infeasible_pose_is_exported_with_a_note():
+    from hexaload.explorer.download import gltf_download
+    from hexaload.explorer.state import default_values, parse_inputs
+    from hexaload.export import rig_pose
+
+    values = dict(default_values(), phi_deg="0", psi_deg="45")  # far beyond the baseline's boundary
+    inp = parse_inputs(values)
+    rp = rig_pose(inp.design, inp.rig, pose=(0.0, 45.0))
+    assert rp.violations  # the premise: this pose breaks a condition
+    dl = gltf_download(values)
+    assert dl.rig_pose.violations == rp.violations
+    assert dl.note.endswith(f"The pose violates {', '.join(v.replace('_', ' ') for v in rp.violations)} (exported anyway).")
+    assert trimesh.load(trimesh.util.wrap_as_stream(dl.content), file_type="glb").metadata["feasible"] is False
 
 
 def test_gltf_download_without_trimesh_names_the_package(tmp_path):
