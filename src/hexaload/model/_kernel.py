@@ -946,7 +946,7 @@ def _batch_alloc(m):
         np.empty((5, m)),  # per-pair scratch: |a_p|^2, |a_q|^2, a_p . a_q, cos, sin
         np.empty(m),  # rho out
         np.empty(m),  # max |F_i| out (unit force along n, no gravity)
-        np.empty((6, 6, m)),  # y2[q] = V^T (W_g force, W_g moment / r) of load case q, rotated along
+        np.empty((6, 6, m)),  # y2[q] = Jn (W_g force, W_g moment / r) of load case q (not rotated)
         np.empty(m),  # max |F_i| out with the test force and gravity
         np.empty(m),  # max(0, max F_i) out: the largest push
         np.empty(m),  # max(0, max -F_i) out: the largest pull
@@ -996,12 +996,13 @@ def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk, pcr):
     y[4, k] = 0.0
     y[5, k] = 0.0
     for q in range(ncase):
-        y2[q, 0, k] = wg[q, 0]
-        y2[q, 1, k] = wg[q, 1]
-        y2[q, 2, k] = wg[q, 2]
-        y2[q, 3, k] = wg[q, 3] / r
-        y2[q, 4, k] = wg[q, 4] / r
-        y2[q, 5, k] = wg[q, 5] / r
+        w3 = wg[q, 3] / r
+        w4 = wg[q, 4] / r
+        w5 = wg[q, 5] / r
+        for i in range(6):
+            y2[q, i, k] = (
+                Jn[i, 0] * wg[q, 0] + Jn[i, 1] * wg[q, 1] + Jn[i, 2] * wg[q, 2] + Jn[i, 3] * w3 + Jn[i, 4] * w4 + Jn[i, 5] * w5
+            )
 
 
 @_jit
@@ -1028,8 +1029,6 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
     nrm = work[2]
     pair = work[3]
     conv = work[4]
-    y2 = work[6]
-    ncase = work[10][0]
     for k in range(nb):
         conv[k] = 0.0
     for sweep in range(max_sweeps + 1):
@@ -1091,14 +1090,6 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                     yq = y[q, k]
                     y[p, k] = c * yp - sn * yq
                     y[q, k] = sn * yp + c * yq
-                for u in range(ncase):  # its own loop nest, so that the loops over k vectorise
-                    for k in range(nb):
-                        c = pair[3, k]
-                        sn = pair[4, k]
-                        yp = y2[u, p, k]
-                        yq = y2[u, q, k]
-                        y2[u, p, k] = c * yp - sn * yq
-                        y2[u, q, k] = sn * yp + c * yq
 
 
 @_jit
@@ -1109,8 +1100,10 @@ def _batch_svd(work, nb, spare, f, sense):
     One-sided (Hestenes) Jacobi: plane rotations from the right, ``Jn V = W``, until every pair
     of columns of ``W`` is orthogonal to ``_JACOBI_TOL`` (checked on the columns themselves);
     the singular values are the column norms, to high relative accuracy. With ``Jn = W V^T``,
-    ``F = W diag(|w_j|^-2) V^T w`` solves ``Jn^T F = w``; ``y = V^T (n, 0)`` and ``y2 = V^T w_g``
-    are rotated along with the columns, so ``V`` itself is never formed. Every loop over the
+    ``F = W diag(|w_j|^-2) V^T w`` solves ``Jn^T F = w``; ``y = V^T (n, 0)`` is rotated along
+    with the columns, so ``V`` itself is never formed; the weight's load cases are held as
+    ``y2 = Jn w_g`` and ``V^T w_g = diag(|w_j|^-2) W^T y2`` once the columns are orthogonal (a
+    matrix-vector product per case instead of a rotation per case in every sweep). Every loop over the
     batch is innermost, so the compiler vectorises it. The batch runs ``_JACOBI_MIN_SWEEPS``
     sweeps; the few matrices that need more continue one by one in ``spare`` (a work of size
     >= 1, not ``work`` itself).
@@ -1196,8 +1189,13 @@ def _batch_svd(work, nb, spare, f, sense):
         mg_f = 0.0
         for j in range(6):
             z[j] = y[j, k] / nrm[j, k]
+            # V^T w_g = diag(|w_j|^-2) W^T Jn w_g (W^T W = diag |w_j|^2), from y2 = Jn w_g: the
+            # load cases need no rotation in the sweeps
             for u in range(ncase):
-                z2[u, j] = y2[u, j, k] / nrm[j, k]
+                t = 0.0
+                for i in range(6):
+                    t += W[i, j, k] * y2[u, i, k]
+                z2[u, j] = t / (nrm[j, k] * nrm[j, k])
         for i in range(6):
             fi = 0.0
             for j in range(6):
