@@ -458,6 +458,54 @@ def _critical_at(P, li, lo, hi, nodes, values):
 
 
 @_jit
+def _critical_six(P, length, lo, hi, nodes, values, pcr):
+    """:func:`_critical_at` of the six legs at once, the same operations in the same order (the
+    same bits): six independent Clenshaw recurrences side by side, so that they overlap."""
+    c = P[_C]
+    n0 = nodes[0]
+    n1 = nodes[1]
+    t0 = (2.0 * math.log(min(max(length[0], lo), hi) - c) - n0 - n1) / (n1 - n0)
+    t1 = (2.0 * math.log(min(max(length[1], lo), hi) - c) - n0 - n1) / (n1 - n0)
+    t2 = (2.0 * math.log(min(max(length[2], lo), hi) - c) - n0 - n1) / (n1 - n0)
+    t3 = (2.0 * math.log(min(max(length[3], lo), hi) - c) - n0 - n1) / (n1 - n0)
+    t4 = (2.0 * math.log(min(max(length[4], lo), hi) - c) - n0 - n1) / (n1 - n0)
+    t5 = (2.0 * math.log(min(max(length[5], lo), hi) - c) - n0 - n1) / (n1 - n0)
+    b10 = b11 = b12 = b13 = b14 = b15 = b20 = b21 = b22 = b23 = b24 = b25 = 0.0
+    for k in range(values.size - 1, 0, -1):
+        v = values[k]
+        b0 = v + 2.0 * t0 * b10 - b20
+        b20 = b10
+        b10 = b0
+        b0 = v + 2.0 * t1 * b11 - b21
+        b21 = b11
+        b11 = b0
+        b0 = v + 2.0 * t2 * b12 - b22
+        b22 = b12
+        b12 = b0
+        b0 = v + 2.0 * t3 * b13 - b23
+        b23 = b13
+        b13 = b0
+        b0 = v + 2.0 * t4 * b14 - b24
+        b24 = b14
+        b14 = b0
+        b0 = v + 2.0 * t5 * b15 - b25
+        b25 = b15
+        b15 = b0
+    q = values[0] + t0 * b10 - b20
+    pcr[0] = 1.0 / (q * q)
+    q = values[0] + t1 * b11 - b21
+    pcr[1] = 1.0 / (q * q)
+    q = values[0] + t2 * b12 - b22
+    pcr[2] = 1.0 / (q * q)
+    q = values[0] + t3 * b13 - b23
+    pcr[3] = 1.0 / (q * q)
+    q = values[0] + t4 * b14 - b24
+    pcr[4] = 1.0 / (q * q)
+    q = values[0] + t5 * b15 - b25
+    pcr[5] = 1.0 / (q * q)
+
+
+@_jit
 def _push_candidate(cand, m, li, F):
     """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
     leg length, leg force; unused rows hold inf)."""
@@ -1359,8 +1407,7 @@ def _leg_props(P, length, legk, pcr, lo, hi, nodes, values):
         for i in range(6):
             legk[i] = ea / length[i]
     if hi > lo:
-        for i in range(6):
-            pcr[i] = _critical_at(P, length[i], lo, hi, nodes, values)
+        _critical_six(P, length, lo, hi, nodes, values, pcr)
 
 
 @_jit
