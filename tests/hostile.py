@@ -160,6 +160,7 @@ WRITERS: dict[str, dict] = {
     "select": {"args": ["select", "--run", "{run}", "--out", "{out}"], "file": False},
     "sensitivity": {"args": ["sensitivity", "--models", "{models}", "--sobol-n", "16", "--out", "{out}"], "file": False},
     "single-objective": {"args": ["single-objective", "--models", "{models}", "--out", "{out}", "--seeds", "1", "--tasks", "gli", "--variants", "standard", "--pop-gli", "4", "--gen-gli", "1", "-q"], "file": False},
+    "stiffness": {"args": ["stiffness", "--run", "{run}", "--out", "{out}"], "file": False},
     "tolerance": {"args": ["tolerance", "--design", "baseline", "--n", "2", "--out", "{out}", "-q"], "file": False},
     "workspace": {"args": ["workspace", "--design", "baseline", "--out", "{out}", "--phi-step", "30", "--n-psi", "4"], "file": False},
     "verify": {"args": ["verify", "--fe", "--design", "baseline", "--out", "{out}"], "file": False},
