@@ -81,7 +81,9 @@ def worker(args) -> None:
                 times.append(time.perf_counter() - t0)
             out["one_per_call_ms"] = 1e3 * statistics.median(times)
             t0 = time.perf_counter()
+            c0 = time.thread_time()
             res = compute_indices(X, rig)
+            out["batch_cpu_ms"] = 1e3 * (time.thread_time() - c0) / len(X)
             out["batch_ms"] = 1e3 * (time.perf_counter() - t0) / len(X)
             out["mean_wsi_deg"] = float(np.mean(res.wsi_deg))
         elif args.task == "values":
@@ -162,7 +164,7 @@ def main() -> None:
     print(f"new: import {cold['import_s']:.2f} s; first call with an empty numba cache {cold['first_call_s']:.2f} s "
           f"(compiles); with the cache on disk {warm['first_call_s'] * 1e3:.0f} ms")
 
-    results: dict[str, dict[str, list[float]]] = {k: {"one_per_call_ms": [], "batch_ms": []} for k in paths}
+    results: dict[str, dict[str, list[float]]] = {k: {"one_per_call_ms": [], "batch_ms": [], "batch_cpu_ms": []} for k in paths}
     for rep in range(args.repeats):
         for name, src in paths.items():
             before = load()
@@ -170,10 +172,11 @@ def main() -> None:
             for key in results[name]:
                 results[name][key].append(r[key])
             print(f"  rep {rep + 1} {name}: {r['one_per_call_ms']:.3f} ms/design one per call, "
-                  f"{r['batch_ms']:.3f} ms/design batched, mean WSI {r['mean_wsi_deg']:.2f} deg   ({before} -> {load()})")
+                  f"{r['batch_ms']:.3f} ms/design batched ({r['batch_cpu_ms']:.3f} ms CPU), mean WSI {r['mean_wsi_deg']:.2f} deg   ({before} -> {load()})")
     for name in paths:
         print(f"{name}: one design per call {summary(results[name]['one_per_call_ms'])} ms/design; "
-              f"batched {summary(results[name]['batch_ms'])} ms/design")
+              f"batched {summary(results[name]['batch_ms'])} ms/design, "
+              f"its CPU time {summary(results[name]['batch_cpu_ms'])} ms/design")
     if "old" in paths:
         for key in ("one_per_call_ms", "batch_ms"):
             ratio = statistics.median(results["old"][key]) / statistics.median(results["new"][key])

@@ -113,6 +113,8 @@ _SYMMETRY_MAPS = tuple(
     for m in (np.eye(3), np.diag([1.0, -1.0, 1.0]))
     for a in np.deg2rad([0.0, -120.0, -240.0])
 )
+#: The same maps stacked, shape (6, 3, 3).
+_SYMMETRY_MAP_STACK = np.stack(_SYMMETRY_MAPS)
 
 _INTERF = 4
 _SINGULAR = 5
@@ -196,13 +198,15 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     P[:, _MASS] = flat(mech.has_mass).astype(float)
     P[:, _SENSE] = _SENSES[mech.force_sense]
     P[:, _NCASE] = 1.0
-    g = np.reshape(mech.gravity, (-1, 3))
-    c = np.reshape(mech.moving_com, (-1, 3))
-    for k, T in enumerate(_SYMMETRY_MAPS):
-        for r in range(3):  # elementwise, not a matmul, whose rounding would depend on the batch size
-            o = _CASES + 6 * k + r
-            P[:, o] = T[r, 0] * g[:, 0] + T[r, 1] * g[:, 1] + T[r, 2] * g[:, 2]
-            P[:, o + 3] = T[r, 0] * c[:, 0] + T[r, 1] * c[:, 1] + T[r, 2] * c[:, 2]
+    cases = np.zeros((L.size, len(_SYMMETRY_MAPS), 2, 3))
+    if np.any(P[:, _MASS] > 0.0):  # the load cases are read only for a rig with masses
+        g = np.reshape(mech.gravity, (-1, 3))[:, None, :]
+        c = np.reshape(mech.moving_com, (-1, 3))[:, None, :]
+        # elementwise, not a matmul, whose rounding would depend on the batch size
+        T = _SYMMETRY_MAP_STACK[None]
+        cases[:, :, 0] = T[..., 0] * g[..., 0, None] + T[..., 1] * g[..., 1, None] + T[..., 2] * g[..., 2, None]
+        cases[:, :, 1] = T[..., 0] * c[..., 0, None] + T[..., 1] * c[..., 1, None] + T[..., 2] * c[..., 2, None]
+    P[:, _CASES : _CASES + 6 * len(_SYMMETRY_MAPS)] = cases.reshape(L.size, -1)
     # stiffness as the specimen sees it and buckling (SPEC §11.3-11.4)
     from hexaload.model.legs import leg_sections, series_compliance
 
