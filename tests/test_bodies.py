@@ -16,6 +16,7 @@ from hexaload.model import (
     Design,
     IndexSettings,
     Rig,
+    _kernel,
     check_poses,
     compute_indices,
     first_violation,
@@ -24,7 +25,6 @@ from hexaload.model import (
     mechanism,
     stiffness_index,
 )
-from hexaload.model import _kernel
 from hexaload.model.bodies import BODY_NAMES, N_PAIRS, PAIRS, clearances, pair_name, segment_distance
 from hexaload.model.indices import evaluate_loading_poses
 from hexaload.model.registry import INDICES

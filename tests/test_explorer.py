@@ -42,6 +42,17 @@ def _wait_listening(port: int, proc: subprocess.Popen, timeout: float) -> None:
     raise AssertionError(f"hexaload explore did not listen on 127.0.0.1:{port} within {timeout:g} s")
 
 
+def _stop_server(proc: subprocess.Popen) -> None:
+    """End the server this test started, by its process id: SIGTERM, then SIGKILL after 15 s."""
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=15)
+
+
 @pytest.fixture(scope="module")
 def explorer(quick_study, tmp_path_factory):
     """``hexaload explore --run QUICK_STUDY`` on a free port; ended by its pid afterwards."""
@@ -57,13 +68,7 @@ def explorer(quick_study, tmp_path_factory):
         _wait_listening(port, proc, STARTUP_TIMEOUT_S)
         yield f"http://127.0.0.1:{port}/", proc, log
     finally:
-        if proc.poll() is None:
-            os.kill(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                os.kill(proc.pid, signal.SIGKILL)
-                proc.wait(timeout=15)
+        _stop_server(proc)
 
 
 @pytest.fixture(scope="module")

@@ -14,8 +14,6 @@ meshes and the closest points against the model's segment distance.
 from __future__ import annotations
 
 import json
-import os
-import signal
 import subprocess
 import sys
 import time
@@ -24,7 +22,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import PageWatch, chromium_context, run_cli
-from tests.test_explorer import _free_port, _wait_listening
+from tests.test_explorer import _free_port, _stop_server, _wait_listening
 
 #: A 25 kN-class rig: Ø160 barrels on a Ø100 bore, Ø70 rods, a Ø80 loading rod, 400 kg moving
 #: mass off the axis, 40 kg barrels and 15 kg rods, gravity slightly tilted, both senses.
@@ -86,13 +84,7 @@ def fat_explorer(tmp_path_factory):
         _wait_listening(port, proc, STARTUP_TIMEOUT_S)
         yield f"http://127.0.0.1:{port}/", folder
     finally:
-        if proc.poll() is None:
-            os.kill(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                os.kill(proc.pid, signal.SIGKILL)
-                proc.wait(timeout=15)
+        _stop_server(proc)
 
 
 @pytest.fixture(scope="module")

@@ -11,8 +11,6 @@ an explorer without trimesh says so in the page. No console error, no request ou
 
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import sys
 import time
@@ -21,7 +19,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import PageWatch, chromium_context
-from tests.test_explorer import _free_port, _wait_listening
+from tests.test_explorer import _free_port, _stop_server, _wait_listening
 from tests.test_explorer_bodies import _SHOWS, _set
 
 trimesh = pytest.importorskip("trimesh")
@@ -56,13 +54,7 @@ def _start(folder, *python_prefix: str):
 
 def _stop(proc, log) -> None:
     try:
-        if proc.poll() is None:
-            os.kill(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                os.kill(proc.pid, signal.SIGKILL)
-                proc.wait(timeout=15)
+        _stop_server(proc)
     finally:
         log.close()
 

@@ -12,8 +12,7 @@ import scipy.linalg
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from hexaload.model import Design, Rig, compute_indices, leg_lengths, loading_pose, mechanism, stiffness_index
-from hexaload.model import _kernel
+from hexaload.model import Design, Rig, _kernel, compute_indices, leg_lengths, loading_pose, mechanism, stiffness_index
 from hexaload.model.legs import critical_load, critical_loads, hydraulic_stiffnesses, leg_sections, oil_stiffness
 from hexaload.model.registry import INDICES
 from hexaload.model.statics import axial_stiffness, buckling_margins, leg_stiffnesses

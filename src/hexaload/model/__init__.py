@@ -4,6 +4,7 @@ Conventions: SPEC units at the boundary (mm, deg, N; stiffness kN/um), radians i
 A :class:`Mechanism` has a batch shape ``D`` (designs); pose arrays have shape ``D + P``.
 """
 
+from hexaload.model.bodies import BODY_NAMES, PAIRS, body_segments, clearances, pair_name
 from hexaload.model.design import (
     BUILTIN_DESIGNS,
     GENE_BOUNDS,
@@ -30,7 +31,6 @@ from hexaload.model.kinematics import (
     pose_from_vector,
     pose_to_vector,
 )
-from hexaload.model.bodies import BODY_NAMES, PAIRS, body_segments, clearances, pair_name
 from hexaload.model.legs import critical_load, critical_loads, oil_stiffness
 from hexaload.model.pose import PoseState, pose_state
 from hexaload.model.registry import INDICES, IndexSpec, index_values
@@ -44,8 +44,8 @@ from hexaload.model.statics import (
     load_index,
     local_stiffness_matrix,
     rod_wrench,
-    stiffness_index,
     static_leg_forces,
+    stiffness_index,
     stiffness_matrix,
     wrench_from_leg_forces,
 )
