@@ -217,3 +217,37 @@ def test_an_error_without_an_interrupt_is_reported_as_such(monkeypatch, capsys):
     monkeypatch.setattr(cli_main, "app", fails)
     assert cli_main._main(["sample"]) == 3
     assert "internal error (ImportError: initialization failed)" in capsys.readouterr().err
+
+
+def test_an_interrupt_lost_in_a_weakref_callback_is_delivered_again(monkeypatch, capsys):
+    """The exception a signal handler raises inside a weakref callback is printed and dropped by
+    Python ("Exception ignored"), and the command would run on; the signal is delivered again
+    until the command takes it: exit 143 with the resume hint."""
+    import weakref
+
+    from hexaload.cli import main as cli_main
+
+    after_the_lost_one = []
+
+    def runs_on_after_a_lost_interrupt(*args, **kwargs):
+        class Thing:
+            pass
+
+        def callback(_ref):
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(200):  # the handler runs here, inside the callback
+                time.sleep(0.001)
+
+        thing = Thing()
+        ref = weakref.ref(thing, callback)  # noqa: F841 - kept alive until the object dies
+        del thing  # the callback runs now; the Terminated it raises is dropped
+        after_the_lost_one.append(cli_main._INTERRUPTED["signal"])
+        deadline = time.monotonic() + 10 * cli_main.REDELIVERY_S + 5
+        while time.monotonic() < deadline:
+            time.sleep(0.01)
+        # not delivered again: the command ends normally (exit 0), which the test refuses
+
+    monkeypatch.setattr(cli_main, "app", runs_on_after_a_lost_interrupt)
+    assert cli_main._main(["sample", "--n", "10", "--seed", "1", "--out", "x.csv"]) == 143
+    assert after_the_lost_one == ["SIGTERM"]  # the first delivery was noted, its exception lost
+    assert "interrupted; what was finished is kept; resume with: hexaload sample" in capsys.readouterr().err

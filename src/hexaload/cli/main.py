@@ -23,6 +23,8 @@ import pkgutil
 import shlex
 import signal
 import sys
+import threading
+import time
 
 import typer
 
@@ -81,21 +83,55 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised in the main thread like Ctrl-C's ``KeyboardInterrupt``."""
 
 
-#: The signal that interrupted the command (typer turns the interrupt into ``Exit(130)``).
-_INTERRUPTED: dict[str, str | None] = {"signal": None}
+#: The signal that interrupted the command (typer turns the interrupt into ``Exit(130)``), and
+#: whether the command has taken it (its interrupt reached :func:`_main`).
+_INTERRUPTED: dict[str, str | bool | int | None] = {"signal": None, "taken": False, "run": 0}
+
+#: Seconds between deliveries of a signal whose interrupt has not reached :func:`_main` yet.
+REDELIVERY_S = 0.5
+
+
+def _redeliver(signum: int, run: int) -> None:
+    """Deliver ``signum`` to the main thread again until the command has taken it.
+
+    The exception a signal handler raises is lost where it lands in a weakref callback or a
+    ``__del__`` (Python prints "Exception ignored" and goes on): the command would run on,
+    interrupted only in name. Sent to the main thread itself, the signal also ends a blocking
+    wait there. Ends when the command has taken it or has ended (``run`` is the command's number).
+    """
+    main_id = threading.main_thread().ident
+    while True:
+        time.sleep(REDELIVERY_S)
+        if _INTERRUPTED["taken"] or _INTERRUPTED["run"] != run:
+            return
+        if hasattr(signal, "pthread_kill"):
+            signal.pthread_kill(main_id, signum)
+        else:  # Windows: the same effect without a real signal
+            import _thread
+
+            _thread.interrupt_main(signum)
+
+
+def _interrupt(signum: int, name: str, error: type[BaseException]) -> None:
+    if _INTERRUPTED["taken"]:
+        return  # a late redelivery: the command is already ending
+    if _INTERRUPTED["signal"] is None:
+        threading.Thread(target=_redeliver, args=(signum, _INTERRUPTED["run"]), name="hexaload-redeliver",
+                         daemon=True).start()  # fmt: skip
+    _INTERRUPTED["signal"] = name
+    raise error()
 
 
 def _on_sigterm(signum, frame) -> None:
-    _INTERRUPTED["signal"] = "SIGTERM"
-    raise Terminated()
+    _interrupt(signum, "SIGTERM", Terminated)
 
 
 def _on_sigint(signum, frame) -> None:
-    _INTERRUPTED["signal"] = "SIGINT"
-    raise KeyboardInterrupt()
+    _interrupt(signum, "SIGINT", KeyboardInterrupt)
 
 
 def _interrupted(args: list[str], signame: str | None) -> int:
+    _INTERRUPTED["taken"] = True
     from hexaload.execution import shutdown_shared_pools
 
     shutdown_shared_pools()
@@ -128,6 +164,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main(args: list[str]) -> int:
     _INTERRUPTED["signal"] = None
+    _INTERRUPTED["taken"] = False
+    _INTERRUPTED["run"] += 1
     previous = {}
     for name, handler in (("SIGTERM", _on_sigterm), ("SIGINT", _on_sigint)):
         if hasattr(signal, name):
@@ -139,18 +177,22 @@ def _main(args: list[str]) -> int:
         app(args=args, prog_name="hexaload")
     except SystemExit as exc:
         if _INTERRUPTED["signal"] is not None:
+            _INTERRUPTED["taken"] = True
             return _interrupted(args, _INTERRUPTED["signal"])
         code = exc.code
         return code if isinstance(code, int) else (0 if code is None else 1)
     except KeyboardInterrupt as exc:
+        _INTERRUPTED["taken"] = True
         return _interrupted(args, "SIGTERM" if isinstance(exc, Terminated) else "SIGINT")
     except Exception as exc:  # noqa: BLE001 - the boundary shows no traceback
         if _INTERRUPTED["signal"] is not None:
+            _INTERRUPTED["taken"] = True
             # the interrupt surfaced as another error: raised inside a module's import it comes
             # out as "ImportError: initialization failed", inside a library as what it made of it
             return _interrupted(args, _INTERRUPTED["signal"])
         return _error_code(exc, args)
     finally:
+        _INTERRUPTED["taken"] = True  # no redelivery once the command has ended
         for name, handler in previous.items():
             signal.signal(getattr(signal, name), handler)
     return 0
