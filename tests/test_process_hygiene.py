@@ -219,6 +219,7 @@ def test_an_error_without_an_interrupt_is_reported_as_such(monkeypatch, capsys):
     assert "internal error (ImportError: initialization failed)" in capsys.readouterr().err
 
 
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the planted, dropped one
 def test_an_interrupt_lost_in_a_weakref_callback_is_delivered_again(monkeypatch, capsys):
     """The exception a signal handler raises inside a weakref callback is printed and dropped by
     Python ("Exception ignored"), and the command would run on; the signal is delivered again
