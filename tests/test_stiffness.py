@@ -188,7 +188,8 @@ def test_stepped_columns_against_a_beam_finite_element_eigenvalue(seed):
 def test_kernel_table_ranks_the_critical_load(barrel):
     """The kernel's table (which only ranks the legs; the least margins come from the exact
     root) is within 3e-3 of the root over the leg-length interval, also with a barrel of
-    0.98 l_min, where the rod part is shortest."""
+    0.98 l_min, where the rod part is shortest; the six-leg form the kernel uses gives the same
+    bits as the one-leg form."""
     mech = mechanism(Design.from_name("paper-optimum"), HYDRAULIC.model_copy(update={"barrel_length": barrel}))
     A, B, P = _kernel.pack_mechanism(mech)
     nodes, values = np.empty(_kernel._NCHEB), np.empty(_kernel._NCHEB)
@@ -198,6 +199,11 @@ def test_kernel_table_ranks_the_critical_load(barrel):
     table = np.array([_kernel._critical_at(P[0], x, lo, hi, nodes, values) for x in lengths])
     exact = critical_loads(mech, lengths[:, None] * np.ones(6))[:, 0]
     np.testing.assert_allclose(table, exact, rtol=3e-3)
+    # the kernel evaluates the six legs of a pose together: the same bits as one by one
+    six = np.empty(6)
+    for group in lengths[:300].reshape(-1, 6):
+        _kernel._critical_six(P[0], np.ascontiguousarray(group), lo, hi, nodes, values, six)
+        np.testing.assert_array_equal(six, [_kernel._critical_at(P[0], x, lo, hi, nodes, values) for x in group])
 
 
 def test_buckling_margin_of_compressed_legs_only():
