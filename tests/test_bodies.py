@@ -228,6 +228,34 @@ def test_kernel_pose_clearances_match_the_numpy_reference(rng):
     assert (clear2[~below] >= cut).all()
 
 
+@pytest.mark.parametrize("rig", [FAT, Rig()], ids=["bodies", "lines"])
+def test_kernel_clearances_along_rings_are_exact_below_the_cutoff(rng, rig):
+    """Along the search's path (rings a degree apart, every other one backwards), where the
+    cache skips the pairs whose drift bound keeps them above the cutoff: exact below the cutoff
+    and at least the cutoff above it, for a few cutoffs near the smallest clearance."""
+    X = random_designs(rng, 4)
+    mech = mechanism(X, rig)
+    A, B, P = _kernel.pack_mechanism(mech)
+    phi = np.deg2rad(np.linspace(0.0, 360.0, 121))
+    rings = [phi if k % 2 == 0 else phi[::-1] for k in range(30)]
+    ph = np.tile(np.concatenate(rings), (4, 1))
+    ps = np.tile(np.repeat(np.deg2rad(np.arange(30.0)), phi.size), (4, 1))
+    exact = np.empty(ps.shape)
+    pair = np.empty(ps.shape, dtype=np.int64)
+    _kernel.clearance_batch(A, B, P, ps, ph, np.inf, exact, pair)
+    sub = slice(0, None, 37)
+    ref = clearances(mech, *loading_pose(mech, ps[:, sub], ph[:, sub])).min(axis=-1)
+    np.testing.assert_allclose(exact[:, sub], ref, rtol=0, atol=1e-9)
+    for q in (0.0, 0.01, 0.1, 0.5):
+        for i in range(4):
+            cut = float(np.quantile(exact[i], q))
+            got = np.empty((1, ps.shape[1]))
+            _kernel.clearance_batch(A[i : i + 1], B[i : i + 1], P[i : i + 1], ps[i : i + 1], ph[i : i + 1], cut, got, pair[:1])
+            below = exact[i] < cut
+            np.testing.assert_array_equal(got[0, below], exact[i, below])
+            assert (got[0, ~below] >= cut).all()
+
+
 def test_interference_decisions_match_check_poses(rng):
     rig = FAT.model_copy(update={"leg_clearance": 20.0})
     X = random_designs(rng, 8)

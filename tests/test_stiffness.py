@@ -188,8 +188,8 @@ def test_stepped_columns_against_a_beam_finite_element_eigenvalue(seed):
 def test_kernel_table_ranks_the_critical_load(barrel):
     """The kernel's table (which only ranks the legs; the least margins come from the exact
     root) is within 3e-3 of the root over the leg-length interval, also with a barrel of
-    0.98 l_min, where the rod part is shortest; the six-leg form the kernel uses gives the same
-    bits as the one-leg form."""
+    0.98 l_min, where the rod part is shortest. The floor by which the kernel skips a leg's
+    look-up lies below the table everywhere (P_cr falls as the leg lengthens)."""
     mech = mechanism(Design.from_name("paper-optimum"), HYDRAULIC.model_copy(update={"barrel_length": barrel}))
     A, B, P = _kernel.pack_mechanism(mech)
     nodes, values = np.empty(_kernel._NCHEB), np.empty(_kernel._NCHEB)
@@ -199,11 +199,18 @@ def test_kernel_table_ranks_the_critical_load(barrel):
     table = np.array([_kernel._critical_at(P[0], x, lo, hi, nodes, values) for x in lengths])
     exact = critical_loads(mech, lengths[:, None] * np.ones(6))[:, 0]
     np.testing.assert_allclose(table, exact, rtol=3e-3)
-    # the kernel evaluates the six legs of a pose together: the same bits as one by one
-    six = np.empty(6)
-    for group in lengths[:300].reshape(-1, 6):
-        _kernel._critical_six(P[0], np.ascontiguousarray(group), lo, hi, nodes, values, six)
-        np.testing.assert_array_equal(six, [_kernel._critical_at(P[0], x, lo, hi, nodes, values) for x in group])
+    assert (np.diff(exact) < 0).all()  # a longer leg buckles sooner
+    floors = np.empty(_kernel._NFLOOR)
+    _kernel._table_floors(P[0], lo, hi, nodes, values, floors)
+    dense = np.linspace(lo - 20, hi + 20, 20001)
+    values_dense = np.array([_kernel._critical_at(P[0], x, lo, hi, nodes, values) for x in dense])
+    floor_dense = np.array([_kernel._floor_at(x, lo, hi, floors) for x in dense])
+    assert (floor_dense > 0).all() and (floor_dense < values_dense).all()
+    # a floor that still spares look-ups where the legs are (measured: >= 0.85 of the table,
+    # 0.96 on average; the bins are equal in l, the table's nodes in log(l - c))
+    legs = (dense >= float(mech.l_min)) & (dense <= float(mech.l_max))
+    ratio = floor_dense[legs] / values_dense[legs]
+    assert ratio.min() > 0.8 and ratio.mean() > 0.95
 
 
 def test_buckling_margin_of_compressed_legs_only():

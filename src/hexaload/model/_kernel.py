@@ -98,6 +98,7 @@ _EIB = 83  # bending rigidities of barrel and rod, N mm^2 (both > 0: buckling is
 _EIR = 84
 _NCHEB = 16  # Chebyshev nodes of the table that ranks the legs' P_cr (built per design)
 _NCAND = 16  # (pose, leg) candidates of the least buckling margin refined by the exact root
+_NFLOOR = 64  # bins of the floors of the P_cr table that spare a leg's look-up
 _NP = 85
 
 #: Columns of the float output of :func:`indices_batch` beyond the SPEC §5a and §11.1-11.2 ones:
@@ -462,54 +463,6 @@ def _critical_at(P, li, lo, hi, nodes, values):
 
 
 @_jit
-def _critical_six(P, length, lo, hi, nodes, values, pcr):
-    """:func:`_critical_at` of the six legs at once, the same operations in the same order (the
-    same bits): six independent Clenshaw recurrences side by side, so that they overlap."""
-    c = P[_C]
-    n0 = nodes[0]
-    n1 = nodes[1]
-    t0 = (2.0 * math.log(min(max(length[0], lo), hi) - c) - n0 - n1) / (n1 - n0)
-    t1 = (2.0 * math.log(min(max(length[1], lo), hi) - c) - n0 - n1) / (n1 - n0)
-    t2 = (2.0 * math.log(min(max(length[2], lo), hi) - c) - n0 - n1) / (n1 - n0)
-    t3 = (2.0 * math.log(min(max(length[3], lo), hi) - c) - n0 - n1) / (n1 - n0)
-    t4 = (2.0 * math.log(min(max(length[4], lo), hi) - c) - n0 - n1) / (n1 - n0)
-    t5 = (2.0 * math.log(min(max(length[5], lo), hi) - c) - n0 - n1) / (n1 - n0)
-    b10 = b11 = b12 = b13 = b14 = b15 = b20 = b21 = b22 = b23 = b24 = b25 = 0.0
-    for k in range(values.size - 1, 0, -1):
-        v = values[k]
-        b0 = v + 2.0 * t0 * b10 - b20
-        b20 = b10
-        b10 = b0
-        b0 = v + 2.0 * t1 * b11 - b21
-        b21 = b11
-        b11 = b0
-        b0 = v + 2.0 * t2 * b12 - b22
-        b22 = b12
-        b12 = b0
-        b0 = v + 2.0 * t3 * b13 - b23
-        b23 = b13
-        b13 = b0
-        b0 = v + 2.0 * t4 * b14 - b24
-        b24 = b14
-        b14 = b0
-        b0 = v + 2.0 * t5 * b15 - b25
-        b25 = b15
-        b15 = b0
-    q = values[0] + t0 * b10 - b20
-    pcr[0] = 1.0 / (q * q)
-    q = values[0] + t1 * b11 - b21
-    pcr[1] = 1.0 / (q * q)
-    q = values[0] + t2 * b12 - b22
-    pcr[2] = 1.0 / (q * q)
-    q = values[0] + t3 * b13 - b23
-    pcr[3] = 1.0 / (q * q)
-    q = values[0] + t4 * b14 - b24
-    pcr[4] = 1.0 / (q * q)
-    q = values[0] + t5 * b15 - b25
-    pcr[5] = 1.0 / (q * q)
-
-
-@_jit
 def _push_candidate(cand, m, li, F):
     """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
     leg length, leg force; unused rows hold inf)."""
@@ -566,6 +519,10 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     Cc = u0 * r0 + u1 * r1 + u2 * r2
     F = v0 * r0 + v1 * r1 + v2 * r2
     denom = A * E - B * B
+    if Cc >= 0.0 and F <= 0.0 and not (denom < _NEAR_PARALLEL * A * E):
+        # both starts are the closest points (each segment leads away from the other's start;
+        # the squared distance is convex): the steps below end at s = t = 0 with these bits
+        return math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     s = min(max((B * F - Cc * E) / denom, 0.0), 1.0) if denom > 0.0 else 0.0
     t = min(max((B * s + F) / E, 0.0), 1.0)
     s = min(max((B * t - Cc) / A, 0.0), 1.0)
@@ -582,23 +539,29 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     return d
 
 
-#: Layout of the clearance cache (per design): for each of the 72 pairs its segment distance
-#: when last computed, the sum of its two bodies' drifts then and the sum at which it must be
-#: looked at again; each body's drift; the unit leg vectors s_i, the joints A_i and P of the last
-#: pose; the cutoff of the last call and a valid flag.
+#: Layout of the clearance cache (per design): for each of the 72 body pairs its segment distance
+#: when last computed, the drift sum of its two bodies then and the drift sum at which it must be
+#: looked at again; the same for the 21 axis pairs (15 leg pairs, 6 legs with the loading rod);
+#: the drifts of the four kinds of body (barrels, rods, leg axes, the loading rod); R, p and the
+#: shortest leg of the last pose; the platform joints' radius; the cutoff of the last call and a
+#: valid flag.
 _CACHE_D = 0
 _CACHE_T = 72
 _CACHE_TRIG = 144
-_CACHE_BODY = 216  # 13 body drifts
-_CACHE_S = 229  # 6 x 3
-_CACHE_A = 247  # 6 x 3
-_CACHE_P = 265  # 3
-_CACHE_CUT = 268
-_CACHE_VALID = 269
-_CACHE_AXD = 270  # 21 axis pairs (15 leg pairs, 6 legs with the loading rod): distance,
-_CACHE_AXT = 291  # the drift sum then,
-_CACHE_AXTRIG = 312  # and the trigger
-_CACHE_SIZE = 333
+_CACHE_AXD = 216
+_CACHE_AXT = 237
+_CACHE_AXTRIG = 258
+_CACHE_DRIFT = 279  # barrels, rods, pairs of leg axes, leg axes with the loading rod, loading rod
+_CACHE_R = 284  # 3 x 3
+_CACHE_P = 293  # 3
+_CACHE_LMIN = 296
+_CACHE_RA = 297
+_CACHE_CUT = 298
+_CACHE_VALID = 299
+_CACHE_SIZE = 300
+#: Relative and absolute (mm) allowance for rounding in a pose step's bound on how far a joint moved.
+_DRIFT_RTOL = 1e-9
+_DRIFT_ATOL = 1e-9
 
 
 def _pair_bodies() -> tuple[np.ndarray, np.ndarray]:
@@ -609,6 +572,9 @@ def _pair_bodies() -> tuple[np.ndarray, np.ndarray]:
 
 #: The two bodies of each pair (:data:`hexaload.model.bodies.PAIRS`), as compiled constants.
 _PAIR_X, _PAIR_Y = _pair_bodies()
+#: The two legs of each axis pair (leg 6: the loading rod), in the order of the body pairs' groups.
+_GROUP_I = np.array([i for i in range(6) for _ in range(i + 1, 6)] + list(range(6)), dtype=np.int64)
+_GROUP_J = np.array([j for i in range(6) for j in range(i + 1, 6)] + [6] * 6, dtype=np.int64)
 
 
 @_jit
@@ -636,21 +602,37 @@ def _body_segment(P, b, V, length, nvec, x, out):
 
 
 @_jit
-def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
-    """Smallest clearance (mm) of the 72 body pairs at the pose whose legs are in ``V`` and the
-    pair (0..71) where it occurs, in the pair order of :mod:`hexaload.model.bodies`.
+def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, cache):
+    """Smallest clearance (mm) of the 72 body pairs at the pose whose legs are in ``V`` (and
+    rotation in ``Rm``) and the pair (0..71) where it occurs, in the pair order of
+    :mod:`hexaload.model.bodies`.
 
     Exact when it is below ``cutoff``; otherwise a value >= ``cutoff`` (inf, pair -1, when every
     pair was skipped). ``cache`` keeps each pair's distance from the pose where it was last
-    computed, and each body's *drift*: the sum over the poses evaluated of the most any point of
-    the body moved (a barrel's, from B_i to its end: ``c |ds_i|``; a rod's: the larger of that and
-    ``|dA_i|``; the loading rod's: ``|dP|``, Q being fixed). No pair's distance falls by more than
-    the growth of its two bodies' drifts, so a pair whose clearance was ``e`` above the cutoff
-    needs no look before they have grown by ``e`` (its trigger). Successive poses of a ring
-    differ by a degree of azimuth, so at most poses only the pairs near the smallest clearance
-    are computed again. The triggers hold while the cutoff does not grow (the callers' cutoffs
-    are running minima; a larger one looks at every pair again). ``seg`` is scratch (2, 7) for
-    the two segments of a pair. Reset the cache (``cache[_CACHE_VALID] = 0``) at each design.
+    computed, and the *drift* of each kind of body: the sum over the poses evaluated of a bound
+    on how far any point of such a body moved. No pair's distance falls by more than the growth
+    of its two bodies' drifts, so a pair whose clearance was ``e`` above the cutoff needs no look
+    before they have grown by ``e`` (its trigger). Successive poses of a ring differ by a degree
+    of azimuth, so at most poses only the pairs near the smallest clearance are computed again.
+    The triggers hold while the cutoff does not grow (the callers' cutoffs are running minima; a
+    larger one looks at every pair again). ``seg`` is scratch (2, 7) for the two segments of a
+    pair. Reset the cache (``cache[_CACHE_VALID] = 0``) at each design.
+
+    A pose step's bound is the same for the six legs, from two numbers of the whole pose: every
+    joint A_i moved by at most ``dA = |dp| + r_a |dR|_2`` (``r_a`` the largest ``|a_i|``;
+    ``|dR|_2 = |dR|_F / sqrt 2`` for a difference of rotations), and every leg direction by at
+    most ``|ds_i| <= 2 |dA_i| / (l_i + l_i') <= dA / l_min`` (the Dunkl-Williams inequality;
+    ``l_min`` the shortest leg of both poses). Hence a barrel's points moved by at most
+    ``c dA / l_min``, a rod's by ``max(c dA / l_min, dA)``, a leg axis's (B_i to A_i, or to the
+    barrel's end at a leg shorter than the barrel) by ``dA`` (``2 dA + c dA / l_min`` when a leg
+    of either pose is shorter than the barrel) and the loading rod's by ``|dp|`` (Q is fixed).
+    Two segments whose points move by ``t a`` and ``t' b`` (t, t' in [0, 1] along each, from a
+    fixed end) come closer by at most ``max(|a|, |b|, |a - b|)``, the largest value of the convex
+    ``|t a - t' b|`` at a corner of the square; for two leg axes ``|a - b| = |dR (a_i - a_j)| <=
+    2 r_a |dR|_2`` (the platform's translation cancels), so a pair of axes drifts by
+    ``max(dA, 2 r_a |dR|_2)`` instead of ``2 dA``, and an axis with the loading rod by ``dA``
+    (``|a - dp| = |dR a_i|``).
+
     Pairs are looked at in two levels: the 21 pairs of leg axes (and of each axis with the loading
     rod), whose distance less the larger radii bounds the clearances of their bodies, and the
     body pairs of the groups that come close. With every diameter 0 the axis pairs are the answer
@@ -664,27 +646,27 @@ def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
         x = P[_Q0 + k] - sl * nvec[k]
         dp2 += (x - cache[_CACHE_P + k]) * (x - cache[_CACHE_P + k])
         cache[_CACHE_P + k] = x
-    if not fresh:
-        cache[_CACHE_BODY + 12] += math.sqrt(dp2)
-    for i in range(6):
-        ds2 = 0.0
-        da2 = 0.0
-        li = length[i]
+    dr2 = 0.0
+    for q in range(3):
         for k in range(3):
-            sk = V[i, k] / li
-            ak = b[i, k] + V[i, k]
-            ds2 += (sk - cache[_CACHE_S + 3 * i + k]) * (sk - cache[_CACHE_S + 3 * i + k])
-            da2 += (ak - cache[_CACHE_A + 3 * i + k]) * (ak - cache[_CACHE_A + 3 * i + k])
-            cache[_CACHE_S + 3 * i + k] = sk
-            cache[_CACHE_A + 3 * i + k] = ak
-        if not fresh:
-            mb = c * math.sqrt(ds2)
-            cache[_CACHE_BODY + 2 * i] += mb
-            cache[_CACHE_BODY + 2 * i + 1] += max(mb, math.sqrt(da2))
+            x = Rm[q, k]
+            dr2 += (x - cache[_CACHE_R + 3 * q + k]) * (x - cache[_CACHE_R + 3 * q + k])
+            cache[_CACHE_R + 3 * q + k] = x
+    lm = length[0]
+    for i in range(1, 6):
+        lm = min(lm, length[i])
     if fresh:  # a new design, or a larger cutoff: look at every pair
         cache[_CACHE_VALID] = 1.0
-        for k in range(13):
-            cache[_CACHE_BODY + k] = 0.0
+        ra = 0.0
+        for i in range(6):
+            r2 = 0.0
+            for k in range(3):
+                x = b[i, k] + V[i, k] - cache[_CACHE_P + k]
+                r2 += x * x
+            ra = max(ra, math.sqrt(r2))
+        cache[_CACHE_RA] = ra
+        for k in range(5):
+            cache[_CACHE_DRIFT + k] = 0.0
         for k in range(72):
             cache[_CACHE_D + k] = -math.inf
             cache[_CACHE_T + k] = 0.0
@@ -693,33 +675,50 @@ def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
             cache[_CACHE_AXD + k] = -math.inf
             cache[_CACHE_AXT + k] = 0.0
             cache[_CACHE_AXTRIG + k] = -math.inf
+    else:
+        dpp = (1.0 + _DRIFT_RTOL) * math.sqrt(dp2) + _DRIFT_ATOL
+        rot = cache[_CACHE_RA] * math.sqrt(0.5 * dr2)
+        da = (1.0 + _DRIFT_RTOL) * (math.sqrt(dp2) + rot) + _DRIFT_ATOL
+        ml = min(lm, cache[_CACHE_LMIN])
+        db = c * da / ml
+        cache[_CACHE_DRIFT] += db
+        cache[_CACHE_DRIFT + 1] += max(db, da)
+        if ml >= c:  # every axis runs from B_i to A_i in both poses
+            cache[_CACHE_DRIFT + 2] += max(da, (1.0 + _DRIFT_RTOL) * 2.0 * rot + _DRIFT_ATOL)
+            cache[_CACHE_DRIFT + 3] += da
+        else:
+            h = 2.0 * da + db
+            cache[_CACHE_DRIFT + 2] += 2.0 * h
+            cache[_CACHE_DRIFT + 3] += h + dpp
+        cache[_CACHE_DRIFT + 4] += dpp
+    cache[_CACHE_LMIN] = lm
     cache[_CACHE_CUT] = cutoff
+    d_barrel = cache[_CACHE_DRIFT]
+    d_rod = cache[_CACHE_DRIFT + 1]
+    drift_legs = cache[_CACHE_DRIFT + 2]
+    drift_load = cache[_CACHE_DRIFT + 3]
+    d_lrod = cache[_CACHE_DRIFT + 4]
     best = math.inf
     kbest = -1
     s1 = seg[0]
     s2 = seg[1]
-    # Level 1: the 21 axis pairs, whose distances bound those of their bodies (the leg's barrel
-    # and rod make up its axis at a leg longer than its barrel: every pose that reaches here).
-    # With every diameter 0 they are the answer; otherwise a group of body pairs is looked at
-    # only where its axes come within the bodies' radii of the cutoff.
+    # Level 1: the 21 axis pairs, whose distances bound those of their bodies. With every
+    # diameter 0 they are the answer; otherwise a group of body pairs is looked at only where its
+    # axes come within the bodies' radii of the cutoff.
     body = P[_BODY] > 0.0
     rmax = max(P[_RB], P[_RR])
     radius = (P[_RB], P[_RR])
+    reach_legs = 2.0 * rmax
+    reach_load = rmax + P[_RL]
     for g in range(21):
-        if g < 15:
-            h = g
-            i = 0
-            while h >= 5 - i:
-                h -= 5 - i
-                i += 1
-            j = i + 1 + h
-            drift = cache[_CACHE_BODY + 2 * i + 1] + cache[_CACHE_BODY + 2 * j + 1]
-            reach = 2.0 * rmax
+        i = _GROUP_I[g]
+        j = _GROUP_J[g]
+        if j < 6:
+            drift = drift_legs
+            reach = reach_legs
         else:
-            i = g - 15
-            j = 6
-            drift = cache[_CACHE_BODY + 2 * i + 1] + cache[_CACHE_BODY + 12]
-            reach = rmax + P[_RL]
+            drift = drift_load
+            reach = reach_load
         if drift < cache[_CACHE_AXTRIG + g]:
             continue
         thr = min(best, cutoff)
@@ -754,7 +753,7 @@ def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
         for k in range(k0, k0 + (4 if g < 15 else 2)):
             x = _PAIR_X[k]
             y = _PAIR_Y[k]
-            drift = cache[_CACHE_BODY + x] + cache[_CACHE_BODY + y]
+            drift = (d_barrel if x % 2 == 0 else d_rod) + (d_lrod if y == 12 else (d_barrel if y % 2 == 0 else d_rod))
             if drift < cache[_CACHE_TRIG + k]:
                 continue
             radii = radius[x % 2] + (P[_RL] if y == 12 else radius[y % 2])
@@ -774,12 +773,12 @@ def _clearance(P, b, V, length, nvec, cutoff, seg, cache):
 
 
 @_jit
-def _interferes(P, b, V, length, nvec, seg, cache):
+def _interferes(P, b, V, length, nvec, Rm, seg, cache):
     """Interference test of a pose (SPEC §11.1): ``(True, pair)`` when a clearance is below
     ``leg_clearance`` on a rig with a body; ``(False, -1)`` otherwise."""
     if not (P[_BODY] > 0.0):
         return False, -1
-    cl, kp = _clearance(P, b, V, length, nvec, P[_CLEAR], seg, cache)
+    cl, kp = _clearance(P, b, V, length, nvec, Rm, P[_CLEAR], seg, cache)
     if not (cl >= P[_CLEAR]):
         return True, kp
     return False, -1
@@ -1004,7 +1003,7 @@ def _batch_alloc(m):
         np.empty(m),  # max(0, max -F_i) out: the largest pull
         np.zeros(2, dtype=np.int64),  # load cases held in y2; 1 when P_cr and lengths are held
         np.ones((6, m)),  # leg axial stiffnesses k_i, N/mm
-        np.full((6, m), np.nan),  # P_cr of each leg, N (NaN: leg sizes not set)
+        np.empty((1, 1)),  # (unused)
         np.empty(m),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
         np.empty(m),  # out: min P_cr,i / F_i over the compressed legs by the table (inf: none)
         np.empty((6, m)),  # leg lengths, mm
@@ -1025,10 +1024,10 @@ def _batch_lengths(work, k, length):
 
 
 @_jit
-def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk, pcr):
+def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk):
     """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
-    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are), the legs' stiffnesses
-    ``legk`` and critical loads ``pcr`` into slot ``k`` of a batch (every slot of a batch holds
+    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) and the legs' stiffnesses
+    ``legk`` into slot ``k`` of a batch (every slot of a batch holds
     the same number of cases)."""
     W = work[0]
     y = work[1]
@@ -1037,7 +1036,6 @@ def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk, pcr):
     work[10][1] = 0
     for i in range(6):
         work[11][i, k] = legk[i]
-        work[12][i, k] = pcr[i]
     for i in range(6):
         for j in range(6):
             W[i, j, k] = Jn[i, j]
@@ -1145,7 +1143,7 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
 
 
 @_jit
-def _batch_svd(work, nb, spare, f, sense):
+def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floors, cand_worst):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
     ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`).
 
@@ -1166,6 +1164,16 @@ def _batch_svd(work, nb, spare, f, sense):
     pull ``max(0, max -F)`` (``work[9]``), each the largest over the load cases held
     (``work[10]``; none: no weight). A matrix with a zero singular value gets ``rho = 0`` and
     infinite forces.
+
+    For a batch that holds leg lengths (:func:`_batch_lengths`), also the least buckling margin
+    of each matrix over its compressed legs by the design's P_cr table (``P``, ``tab_lo``,
+    ``tab_hi``, ``nodes``, ``values`` of :func:`_buckling_table`), with that leg's length and
+    force (``work[14]``, ``work[16]``, ``work[17]``). A leg's table value is looked up only where
+    the table's floor at its length (``floors``, :func:`_table_floors`) over its largest
+    compression is below both the matrix's least margin so far and ``cand_worst`` (the largest
+    margin the candidates keep; inf while they are not full): a leg above that can be neither
+    the matrix's least nor a candidate. Other batches pass any arrays of the same types (they
+    are not read).
     """
     W = work[0]
     y = work[1]
@@ -1178,7 +1186,6 @@ def _batch_svd(work, nb, spare, f, sense):
     fpull = work[9]
     ncase = work[10][0]
     legk = work[11]
-    pcr = work[12]
     comp = work[13]
     marg = work[14]
     marg_l = work[16]
@@ -1254,7 +1261,7 @@ def _batch_svd(work, nb, spare, f, sense):
                 fi += W[i, j, k] * z[j]
             fn = max(fn, abs(fi))
             cn += fi * fi / legk[i, k]
-            pc = pcr[i, k] if buck else math.nan
+            fc = 0.0  # the leg's largest compression over the load cases and senses
             for u in range(max(ncase, 1)):
                 gi = 0.0
                 if ncase > 0:
@@ -1265,19 +1272,24 @@ def _batch_svd(work, nb, spare, f, sense):
                     fa = max(fa, abs(F))
                     fp = max(fp, F)
                     fq = max(fq, -F)
-                    if F > 0.0 and pc == pc and pc / F < mg:
-                        mg = pc / F
-                        mg_l = lens[i, k]
-                        mg_f = F
+                    if F > fc:
+                        fc = F
                 if sense != 0.0:
                     F = -f * fi - gi
                     fa = max(fa, abs(F))
                     fp = max(fp, F)
                     fq = max(fq, -F)
-                    if F > 0.0 and pc == pc and pc / F < mg:
-                        mg = pc / F
-                        mg_l = lens[i, k]
-                        mg_f = F
+                    if F > fc:
+                        fc = F
+            # the leg's least margin is P_cr / fc; its P_cr (the table) is needed only where the
+            # table's floor could put it below the matrix's least so far and below the candidates'
+            li = lens[i, k]
+            if buck and fc > 0.0 and _floor_at(li, tab_lo, tab_hi, floors) / fc < min(mg, cand_worst):
+                m_ = _critical_at(P, li, tab_lo, tab_hi, nodes, values) / fc
+                if m_ < mg:
+                    mg = m_
+                    mg_l = li
+                    mg_f = fc
         comp[k] = cn
         marg[k] = mg
         marg_l[k] = mg_l
@@ -1313,6 +1325,7 @@ def _scalar_work():
         np.empty(_NCHEB),  # the design's P_cr table: nodes
         np.empty(_NCHEB),  # and values
         np.zeros(_CACHE_SIZE),  # the clearance cache of :func:`_clearance`
+        np.empty(_NFLOOR),  # the floors of the design's P_cr table
     )
 
 
@@ -1332,8 +1345,8 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
         return False
     if hi < thr:
         return True
-    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, _ONES6, _NAN6)
-    _batch_svd(batch1, 1, batch1, 1.0, 0.0)
+    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, _ONES6)
+    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return not (batch1[4][0] >= thr)
 
 
@@ -1355,7 +1368,7 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     code, leg = _cheap(P, V, length, nvec)
     if code >= 0:
         return code, leg
-    hit, kp = _interferes(P, b, V, length, nvec, sw[9], sw[17])
+    hit, kp = _interferes(P, b, V, length, nvec, Rm, sw[9], sw[17])
     if hit:
         return _INTERF, kp + 1
     if _singular_one(P, sw, batch1):
@@ -1400,9 +1413,8 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 
 
 @_jit
-def _leg_props(P, length, legk, pcr, lo, hi, nodes, values):
-    """The legs' stiffnesses (N/mm) and, with leg sizes (``hi > lo``), their critical loads by
-    the table (N) at a pose."""
+def _leg_stiffnesses(P, length, legk):
+    """The legs' axial stiffnesses (N/mm) at a pose, into ``legk``."""
     if P[_HYD] > 0.0:
         for i in range(6):
             legk[i] = _leg_k(P, length[i])
@@ -1410,8 +1422,45 @@ def _leg_props(P, length, legk, pcr, lo, hi, nodes, values):
         ea = P[_EA]
         for i in range(6):
             legk[i] = ea / length[i]
-    if hi > lo:
-        _critical_six(P, length, lo, hi, nodes, values, pcr)
+
+
+@_jit
+def _lsi_of(V, length, nvec, legk):
+    """LSI (kN/um) from the legs' stiffnesses ``legk`` of the pose: the same operations as
+    :func:`_lsi`, which computes them itself."""
+    total = 0.0
+    for i in range(6):
+        c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
+        total += legk[i] * c * c
+    return total / _N_PER_MM_PER_KN_PER_UM
+
+
+@_jit
+def _candidate_worst(cand):
+    """The largest margin the buckling candidates keep (inf while a row is unused)."""
+    w = cand[0, 0]
+    for k in range(1, cand.shape[0]):
+        w = max(w, cand[k, 0])
+    return w
+
+
+@_jit
+def _table_floors(P, lo, hi, nodes, values, floors):
+    """Floors of the P_cr table on the ``floors.size`` equal bins of its interval ``[lo, hi]``:
+    0.99 of the table at each bin's long end (P_cr falls as the leg lengthens, and the table is
+    within about 2e-3 of the root, so it lies above this in the whole bin)."""
+    nb = floors.size
+    for q in range(nb):
+        floors[q] = 0.99 * _critical_at(P, lo + (hi - lo) * (q + 1) / nb, lo, hi, nodes, values) if hi > lo else 0.0
+
+
+@_jit
+def _floor_at(li, lo, hi, floors):
+    """The floor of the P_cr table at leg length ``li`` (lengths outside the table's interval
+    take its end bins, as the table clamps them)."""
+    nb = floors.size
+    q = int(min(max((li - lo) / (hi - lo) * nb, 0.0), nb - 1.0))
+    return floors[q]
 
 
 @_jit
@@ -1420,7 +1469,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = (
         sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[8], sw[9], sw[10]
     )
-    legk, pcr, nodes, values = sw[11], sw[12], sw[15], sw[16]
+    legk, nodes, values, floors = sw[11], sw[15], sw[16], sw[18]
     cache = sw[17]
     cache[_CACHE_VALID] = 0.0
     comp_b = batch[13]
@@ -1456,6 +1505,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     thr = P[_THR]
     K = _scan_length(psi_max, step)
     t_lo, t_hi = _buckling_table(P, nodes, values)
+    _table_floors(P, t_lo, t_hi, nodes, values, floors)
     cand = np.full((_NCAND, 3), math.inf)  # buckling candidates of the GLI pose set
 
     # ---- ring scan: ring by ring, up to the first ring that holds an infeasible pose ----------
@@ -1494,7 +1544,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 continue
             # exact below the smallest clearance so far (the index) and below leg_clearance
             # (the feasibility of a rig with a body)
-            cl, kp = _clearance(P, b, V, length, nvec, max(clear, clear_run) if body else clear_run, seg, cache)
+            cl, kp = _clearance(P, b, V, length, nvec, Rm, max(clear, clear_run) if body else clear_run, seg, cache)
             if body and not (cl >= clear):
                 ray_code[j] = _INTERF
                 ray_leg[j] = kp + 1
@@ -1504,12 +1554,12 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             if _normalised_jacobian(P, V, RA, length, Jn):
                 if ncase > 0:
                     _gravity(P, V, RA, length, Rm, wg)
-                _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
-                _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
+                _leg_stiffnesses(P, length, legk)
+                _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk)
                 if t_hi > t_lo:
                     _batch_lengths(batch, nb, length)
                 slot[nb] = j
-                slot_lsi[nb] = _lsi(P, V, length, nvec)
+                slot_lsi[nb] = _lsi_of(V, length, nvec, legk)
                 slot_clear[nb] = cl
                 nb += 1
             elif not (0.0 >= thr):
@@ -1529,7 +1579,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0
             nb = 0
-        _batch_svd(batch, nb, batch1, f, sense)
+        _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, nodes, values, floors, _candidate_worst(cand))
         for m in range(nb):
             j = slot[m]
             if not (rho_b[m] >= thr):
@@ -1650,13 +1700,13 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     for j in range(n_eval):
         _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
         lsi_min = min(lsi_min, _lsi(P, V, length, nvec))
-        cl, kp = _clearance(P, b, V, length, nvec, clear_min, seg, cache)
+        cl, kp = _clearance(P, b, V, length, nvec, Rm, clear_min, seg, cache)
         clear_min = min(clear_min, cl)
         if _normalised_jacobian(P, V, RA, length, Jn):
             if ncase > 0:
                 _gravity(P, V, RA, length, Rm, wg)
-            _leg_props(P, length, legk, pcr, t_lo, t_hi, nodes, values)
-            _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk, pcr)
+            _leg_stiffnesses(P, length, legk)
+            _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk)
             if t_hi > t_lo:
                 _batch_lengths(batch, nb, length)
             nb += 1
@@ -1668,7 +1718,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             rho_min = 0.0
             comp_max = math.inf
             _push_candidate(cand, 0.0, 0.0, math.inf)  # a singular pose: no margin
-    _batch_svd(batch, nb, batch1, f, sense)
+    _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, nodes, values, floors, _candidate_worst(cand))
     for m in range(nb):
         fmax_set = max(fmax_set, fmax_b[m])
         abs_set = max(abs_set, fabs_b[m])
@@ -1794,8 +1844,8 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, sw[13], sw[14])
-                    _batch_svd(batch1, 1, batch1, 1.0, 0.0)
+                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, sw[13])
+                    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
             code[i, j] = c
@@ -1812,8 +1862,8 @@ def inverse_condition_batch(Jn):
     ones = np.ones(6)
     nans = np.full(6, np.nan)
     for k in range(n):
-        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0, ones, nans)
-    _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0)
+        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0, ones)
+    _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return work[4][:n].copy()
 
 
@@ -1844,4 +1894,4 @@ def clearance_batch(A, B, P, psi, phi, cutoff, clear, pair):
                 math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
                 A[i], B[i], P[i], V, RA, length, nvec, Rm,
             )
-            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, cutoff, seg, sw[17])
+            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, Rm, cutoff, seg, sw[17])
