@@ -125,7 +125,6 @@ _BARREL = 8  # LIMIT_NAMES index of "barrel_too_long"
 _NESTING = 9  # LIMIT_NAMES index of "diameters_not_nested"
 _SENSES = {"push": 0.0, "pull": 1.0, "both": 2.0}
 _ONES6 = np.ones(6)
-_NAN6 = np.full(6, np.nan)
 
 #: Columns of the float output of :func:`indices_batch`: WSI (rad), GSI (kN/um), GLI, peak leg
 #: force (N), min LSI (kN/um), min inverse condition, min leg clearance (mm), peak push and
@@ -542,9 +541,9 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
 #: Layout of the clearance cache (per design): for each of the 72 body pairs its segment distance
 #: when last computed, the drift sum of its two bodies then and the drift sum at which it must be
 #: looked at again; the same for the 21 axis pairs (15 leg pairs, 6 legs with the loading rod);
-#: the drifts of the four kinds of body (barrels, rods, leg axes, the loading rod); R, p and the
-#: shortest leg of the last pose; the platform joints' radius; the cutoff of the last call and a
-#: valid flag.
+#: the drifts (barrels, rods, pairs of leg axes, leg axes with the loading rod, the loading
+#: rod); R, p and the shortest leg of the last pose; the platform joints' radius; the cutoff of
+#: the last call and a valid flag.
 _CACHE_D = 0
 _CACHE_T = 72
 _CACHE_TRIG = 144
@@ -1304,8 +1303,8 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
 def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
     weight wrenches of the load cases (6, 6), body segments (13, 7; a 14th row spare), zero
-    wrenches (6, 6), the pose's leg stiffnesses and critical loads (6 each), ones and NaNs (6
-    each), the design's P_cr table (nodes, values) and the clearance cache."""
+    wrenches (6, 6), the pose's leg stiffnesses (6), two unused slots, ones (6), the design's
+    P_cr table (nodes, values), the clearance cache and the floors of the P_cr table."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -1319,9 +1318,9 @@ def _scalar_work():
         np.empty((14, 7)),
         np.zeros((6, 6)),
         np.empty(6),  # leg stiffnesses of the pose
-        np.empty(6),  # P_cr of the pose's legs
+        np.empty(0),  # (unused)
         np.ones(6),
-        np.full(6, np.nan),
+        np.empty(0),  # (unused)
         np.empty(_NCHEB),  # the design's P_cr table: nodes
         np.empty(_NCHEB),  # and values
         np.zeros(_CACHE_SIZE),  # the clearance cache of :func:`_clearance`
@@ -1860,7 +1859,6 @@ def inverse_condition_batch(Jn):
     nvec = np.zeros(3)
     zero = np.zeros((6, 6))
     ones = np.ones(6)
-    nans = np.full(6, np.nan)
     for k in range(n):
         _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0, ones)
     _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
