@@ -1009,7 +1009,7 @@ def _batch_alloc(m):
         np.empty(m),  # out: that leg's length
         np.empty(m),  # out: and its force
         np.empty(6),  # scratch: y / |w_j|^2 of one matrix
-        np.empty((6, 6)),  # scratch: y2 / |w_j|^2 of one matrix
+        np.empty((6, 6, m)),  # scratch: V^T w_g of each load case
     )
 
 
@@ -1222,6 +1222,31 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
                 nrm[i, k] = nrm1[i, 0]
                 for j in range(6):
                     W[i, j, k] = W1[i, j, 0]
+    # The load cases' leg forces, in passes over the batch (per matrix the same operations as one
+    # matrix at a time): V^T w_g = diag(|w_j|^-2) W^T Jn w_g (W^T W = diag |w_j|^2) from
+    # y2 = Jn w_g, so that the load cases need no rotation in the sweeps, then the forces
+    # W diag(|w_j|^-2) V^T w_g into y2, whose case is no longer needed.
+    for u in range(ncase):
+        for j in range(6):
+            for k in range(nb):
+                t = 0.0
+                t += W[0, j, k] * y2[u, 0, k]
+                t += W[1, j, k] * y2[u, 1, k]
+                t += W[2, j, k] * y2[u, 2, k]
+                t += W[3, j, k] * y2[u, 3, k]
+                t += W[4, j, k] * y2[u, 4, k]
+                t += W[5, j, k] * y2[u, 5, k]
+                z2[u, j, k] = t / (nrm[j, k] * nrm[j, k])
+        for i in range(6):
+            for k in range(nb):
+                gi = 0.0
+                gi += W[i, 0, k] * z2[u, 0, k]
+                gi += W[i, 1, k] * z2[u, 1, k]
+                gi += W[i, 2, k] * z2[u, 2, k]
+                gi += W[i, 3, k] * z2[u, 3, k]
+                gi += W[i, 4, k] * z2[u, 4, k]
+                gi += W[i, 5, k] * z2[u, 5, k]
+                y2[u, i, k] = gi
     for k in range(nb):
         smax = 0.0
         smin = math.inf
@@ -1247,13 +1272,6 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         mg_f = 0.0
         for j in range(6):
             z[j] = y[j, k] / nrm[j, k]
-            # V^T w_g = diag(|w_j|^-2) W^T Jn w_g (W^T W = diag |w_j|^2), from y2 = Jn w_g: the
-            # load cases need no rotation in the sweeps
-            for u in range(ncase):
-                t = 0.0
-                for i in range(6):
-                    t += W[i, j, k] * y2[u, i, k]
-                z2[u, j] = t / (nrm[j, k] * nrm[j, k])
         for i in range(6):
             fi = 0.0
             for j in range(6):
@@ -1262,10 +1280,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
             cn += fi * fi / legk[i, k]
             fc = 0.0  # the leg's largest compression over the load cases and senses
             for u in range(max(ncase, 1)):
-                gi = 0.0
-                if ncase > 0:
-                    for j in range(6):
-                        gi += W[i, j, k] * z2[u, j]
+                gi = y2[u, i, k] if ncase > 0 else 0.0
                 if sense != 1.0:
                     F = f * fi - gi
                     fa = max(fa, abs(F))
