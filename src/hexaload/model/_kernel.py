@@ -991,7 +991,7 @@ def _batch_alloc(m):
     """Work arrays of :func:`_batch_svd` for up to ``m`` matrices."""
     return (
         np.empty((6, 6, m)),  # W: entry (i, j) of matrix k at [i, j, k], orthogonalised in place
-        np.empty((6, m)),  # y = V^T (n, 0), rotated with the columns
+        np.empty((6, m)),  # y = V^T (n, 0), rotated with the columns (out: the forces F_n)
         np.empty((6, m)),  # column norms squared
         np.empty((5, m)),  # per-pair scratch: |a_p|^2, |a_q|^2, a_p . a_q, cos, sin
         np.empty(m),  # rho out
@@ -1008,7 +1008,7 @@ def _batch_alloc(m):
         np.empty((6, m)),  # leg lengths, mm
         np.empty(m),  # out: that leg's length
         np.empty(m),  # out: and its force
-        np.empty(6),  # scratch: y / |w_j|^2 of one matrix
+        np.empty((6, m)),  # scratch: y / |w_j|^2
         np.empty((6, 6, m)),  # scratch: V^T w_g of each load case
     )
 
@@ -1247,6 +1247,20 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
                 gi += W[i, 4, k] * z2[u, 4, k]
                 gi += W[i, 5, k] * z2[u, 5, k]
                 y2[u, i, k] = gi
+    # the legs' forces F_n = W diag(|w_j|^-2) y of the unit force along n, into y
+    for j in range(6):
+        for k in range(nb):
+            z[j, k] = y[j, k] / nrm[j, k]
+    for i in range(6):
+        for k in range(nb):
+            fi = 0.0
+            fi += W[i, 0, k] * z[0, k]
+            fi += W[i, 1, k] * z[1, k]
+            fi += W[i, 2, k] * z[2, k]
+            fi += W[i, 3, k] * z[3, k]
+            fi += W[i, 4, k] * z[4, k]
+            fi += W[i, 5, k] * z[5, k]
+            y[i, k] = fi
     for k in range(nb):
         smax = 0.0
         smin = math.inf
@@ -1270,12 +1284,8 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         mg = math.inf
         mg_l = 0.0
         mg_f = 0.0
-        for j in range(6):
-            z[j] = y[j, k] / nrm[j, k]
         for i in range(6):
-            fi = 0.0
-            for j in range(6):
-                fi += W[i, j, k] * z[j]
+            fi = y[i, k]
             fn = max(fn, abs(fi))
             cn += fi * fi / legk[i, k]
             fc = 0.0  # the leg's largest compression over the load cases and senses
