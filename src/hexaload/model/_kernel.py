@@ -1483,8 +1483,10 @@ def _floor_at(li, lo, hi, floors):
     """The floor of the P_cr table at leg length ``li`` (lengths outside the table's interval
     take its end bins, as the table clamps them)."""
     nb = floors.size
-    q = int(min(max((li - lo) / (hi - lo) * nb, 0.0), nb - 1.0))
-    return floors[q]
+    t = (li - lo) / (hi - lo) * nb
+    if not (t > 0.0):  # NaN included
+        return floors[0]
+    return floors[int(t)] if t < nb - 1.0 else floors[nb - 1]
 
 
 @_jit
