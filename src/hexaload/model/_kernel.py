@@ -149,6 +149,11 @@ _NEAR_PARALLEL = 1e-6
 
 #: Compiled once and cached on disk; IEEE division (x / 0 is inf, not an exception).
 _jit = njit(cache=True, error_model="numpy")
+#: The same for a function that allocates nothing: no reference counting of its array arguments
+#: (its callers hold them). Numba counts references around every call of a function with
+#: arrays as arguments and several returns (two atomic updates per array, about 10 ns each on
+#: this machine, measured), which the per-pose functions paid thousands of times per design.
+_leaf = njit(cache=True, error_model="numpy", _nrt=False)
 
 
 def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -238,7 +243,7 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 # one pose
 
 
-@_jit
+@_leaf
 def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
     """Leg vectors ``V``, ``R a_i`` (``RA``), lengths, the direction ``n`` and ``R`` (``Rm``) at
     the pose with ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``."""
@@ -288,7 +293,7 @@ def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
         length[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
 
 
-@_jit
+@_leaf
 def _cheap(P, V, length, nvec):
     """First violated non-singularity constraint (-1: none) and its first leg (1..6)."""
     lmin = P[_LMIN]
@@ -314,7 +319,7 @@ def _cheap(P, V, length, nvec):
     return -1, 0
 
 
-@_jit
+@_leaf
 def _leg_k(P, li):
     """Axial stiffness of a leg of length ``li`` under the rig's leg model, N/mm (SPEC §11.3)."""
     if not (P[_HYD] > 0.0):
@@ -328,7 +333,7 @@ def _leg_k(P, li):
     return 1.0 / (c / (E * P[_AB]) + (li - c) / (E * P[_AR]) + 1.0 / koil + P[_CJ])
 
 
-@_jit
+@_leaf
 def _lsi(P, V, length, nvec):
     """LSI = sum_i k_i (s_i . n)^2 in kN/um (k_i of the rig's leg model)."""
     total = 0.0
@@ -344,13 +349,13 @@ def _lsi(P, V, length, nvec):
     return total / _N_PER_MM_PER_KN_PER_UM
 
 
-@_jit
+@_leaf
 def _buckling_g(lam, alpha, beta, isb, isr):
     """The pole-free buckling function of SPEC §11.4 divided by lam = sqrt(P)."""
     return math.sin(alpha * lam) * math.cos(beta * lam) * isr + math.sin(beta * lam) * math.cos(alpha * lam) * isb
 
 
-@_jit
+@_leaf
 def _critical_load(EIb, EIr, c, b):
     """Euler load of a pinned-pinned stepped column (barrel c, EIb; rod b, EIr), N.
 
@@ -445,7 +450,7 @@ def _buckling_table(P, nodes, values):
     return lo, hi
 
 
-@_jit
+@_leaf
 def _critical_at(P, li, lo, hi, nodes, values):
     """The table's ``P_cr`` of a leg of length ``li`` (clamped to the table's interval): the
     Chebyshev series of ``1 / sqrt(P_cr)`` in ``log(l - c)`` summed by Clenshaw's recurrence."""
@@ -461,7 +466,7 @@ def _critical_at(P, li, lo, hi, nodes, values):
     return 1.0 / (q * q)
 
 
-@_jit
+@_leaf
 def _push_candidate(cand, m, li, F):
     """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
     leg length, leg force; unused rows hold inf)."""
@@ -475,7 +480,7 @@ def _push_candidate(cand, m, li, F):
         cand[worst, 2] = F
 
 
-@_jit
+@_leaf
 def _refined_margin(P, cand):
     """The least buckling margin of the candidates by the exact root (NaN without any)."""
     best = math.inf
@@ -490,7 +495,7 @@ def _refined_margin(P, cand):
     return best if best < math.inf else math.nan
 
 
-@_jit
+@_leaf
 def _point_segment(x0, x1, x2, a0, a1, a2, u0, u1, u2, uu):
     """Distance from point x to the segment a + t u, t in [0, 1] (``uu = u . u > 0``)."""
     t = min(max(((x0 - a0) * u0 + (x1 - a1) * u1 + (x2 - a2) * u2) / uu, 0.0), 1.0)
@@ -500,7 +505,7 @@ def _point_segment(x0, x1, x2, a0, a1, a2, u0, u1, u2, uu):
     return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
-@_jit
+@_leaf
 def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     """Distance between the segments a + s u and b + t v (s, t in [0, 1]; u, v not zero).
 
@@ -576,7 +581,7 @@ _GROUP_I = np.array([i for i in range(6) for _ in range(i + 1, 6)] + list(range(
 _GROUP_J = np.array([j for i in range(6) for j in range(i + 1, 6)] + [6] * 6, dtype=np.int64)
 
 
-@_jit
+@_leaf
 def _body_segment(P, b, V, length, nvec, x, out):
     """Start (``out[0:3]``) and direction (``out[3:6]``) of body ``x`` (0..12) at the pose whose
     legs are in ``V``; returns its radius."""
@@ -600,7 +605,7 @@ def _body_segment(P, b, V, length, nvec, x, out):
     return P[_RR]
 
 
-@_jit
+@_leaf
 def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, cache):
     """Smallest clearance (mm) of the 72 body pairs at the pose whose legs are in ``V`` (and
     rotation in ``Rm``) and the pair (0..71) where it occurs, in the pair order of
@@ -771,7 +776,7 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, cache):
     return best, kbest
 
 
-@_jit
+@_leaf
 def _interferes(P, b, V, length, nvec, Rm, seg, cache):
     """Interference test of a pose (SPEC §11.1): ``(True, pair)`` when a clearance is below
     ``leg_clearance`` on a rig with a body; ``(False, -1)`` otherwise."""
@@ -783,7 +788,7 @@ def _interferes(P, b, V, length, nvec, Rm, seg, cache):
     return False, -1
 
 
-@_jit
+@_leaf
 def _gravity(P, V, RA, length, Rm, wg):
     """The weight wrench ``W_g`` on the platform (SPEC §11.2) of each load case into the rows of
     ``wg`` (9, 6) (N, N mm about P; rows 6-8 scratch); zeros without masses. Case k has gravity
@@ -848,7 +853,7 @@ def _gravity(P, V, RA, length, Rm, wg):
         wg[q, 5] = c0 * f1 - c1 * f0 + wg[8, 3] * g0 + wg[8, 4] * g1 + wg[8, 5] * g2
 
 
-@_jit
+@_leaf
 def _gravity_case(P, V, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
     """``W_g`` of load case ``q`` leg by leg (one case: fewer operations than forming A and B)."""
     o = _CASES + 6 * q
@@ -888,7 +893,7 @@ def _gravity_case(P, V, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
     wg[q, 5] = m2
 
 
-@_jit
+@_leaf
 def _normalised_jacobian(P, V, RA, length, Jn):
     """``J diag(1, 1, 1, 1/r, 1/r, 1/r)`` into ``Jn``; returns whether every entry is finite."""
     r = P[_R]
@@ -913,7 +918,7 @@ def _normalised_jacobian(P, V, RA, length, Jn):
     return finite
 
 
-@_jit
+@_leaf
 def _invert(Jn, M, Inv):
     """Inverse of the 6x6 ``Jn`` into ``Inv`` by Gauss-Jordan elimination with partial pivoting.
 
@@ -959,7 +964,7 @@ def _invert(Jn, M, Inv):
     return True
 
 
-@_jit
+@_leaf
 def _ratio_bounds(Jn, Inv):
     """Bounds ``lo <= sigma_min/sigma_max <= hi`` from ``t = |Jn|_F |Jn^-1|_F``.
 
@@ -1013,7 +1018,7 @@ def _batch_alloc(m):
     )
 
 
-@_jit
+@_leaf
 def _batch_lengths(work, k, length):
     """The leg lengths of slot ``k`` (for the buckling candidates); marks the batch as holding
     critical loads (every slot of such a batch gets them)."""
@@ -1022,7 +1027,7 @@ def _batch_lengths(work, k, length):
         work[15][i, k] = length[i]
 
 
-@_jit
+@_leaf
 def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk):
     """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
     load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) and the legs' stiffnesses
@@ -1054,7 +1059,7 @@ def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk):
             )
 
 
-@_jit
+@_leaf
 def _column_norms(W, nrm, nb):
     for j in range(6):
         for k in range(nb):
@@ -1064,7 +1069,7 @@ def _column_norms(W, nrm, nb):
                 nrm[j, k] += W[i, j, k] * W[i, j, k]
 
 
-@_jit
+@_leaf
 def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
     """One-sided Jacobi sweeps over the first ``nb`` matrices of ``work``, with a convergence
     check before every sweep from ``min_sweeps`` on, and at most ``max_sweeps`` sweeps.
@@ -1141,7 +1146,7 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                     y[q, k] = sn * yp + c * yq
 
 
-@_jit
+@_leaf
 def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floors, cand_worst):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
     ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`).
@@ -1353,7 +1358,7 @@ def _scalar_work():
     )
 
 
-@_jit
+@_leaf
 def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
     """Singularity test of a finite normalised Jacobian ``Jn``.
 
@@ -1374,7 +1379,7 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
     return not (batch1[4][0] >= thr)
 
 
-@_jit
+@_leaf
 def _singular_one(P, sw, batch1):
     """Singularity test at the pose whose legs are in ``sw`` (the cheap tests passed)."""
     V, RA, length, nvec, Jn, M, Inv = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6]
@@ -1383,7 +1388,7 @@ def _singular_one(P, sw, batch1):
     return _singular_jn(P[_THR], Jn, nvec, M, Inv, batch1, sw[10])
 
 
-@_jit
+@_leaf
 def _code(c, s, C, S, a, b, P, sw, batch1):
     """Full feasibility code and leg (the pair plus one for interference) at one pose; the
     interference and the statics only when the cheap tests pass."""
@@ -1400,17 +1405,17 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     return -1, 0
 
 
-@_jit
+@_leaf
 def _scan_length(psi_max, step):
     return int(math.ceil(psi_max / step - 1e-9)) + 1
 
 
-@_jit
+@_leaf
 def _scan_angle(i, step, psi_max):
     return min(i * step, psi_max)
 
 
-@_jit
+@_leaf
 def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
     """One pass of the bracket refinement of a ray: sample ``frac`` of [lo, hi] in order and
     keep the interval before the first infeasible sample.
@@ -1436,7 +1441,7 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 # one design
 
 
-@_jit
+@_leaf
 def _leg_stiffnesses(P, length, legk):
     """The legs' axial stiffnesses (N/mm) at a pose, into ``legk``."""
     if P[_HYD] > 0.0:
@@ -1448,7 +1453,7 @@ def _leg_stiffnesses(P, length, legk):
             legk[i] = ea / length[i]
 
 
-@_jit
+@_leaf
 def _lsi_of(V, length, nvec, legk):
     """LSI (kN/um) from the legs' stiffnesses ``legk`` of the pose: the same operations as
     :func:`_lsi`, which computes them itself."""
@@ -1459,7 +1464,7 @@ def _lsi_of(V, length, nvec, legk):
     return total / _N_PER_MM_PER_KN_PER_UM
 
 
-@_jit
+@_leaf
 def _candidate_worst(cand):
     """The largest margin the buckling candidates keep (inf while a row is unused)."""
     w = cand[0, 0]
@@ -1468,7 +1473,7 @@ def _candidate_worst(cand):
     return w
 
 
-@_jit
+@_leaf
 def _table_floors(P, lo, hi, nodes, values, floors):
     """Floors of the P_cr table on the ``floors.size`` equal bins of its interval ``[lo, hi]``:
     0.99 of the table at each bin's long end (P_cr falls as the leg lengthens, and the table is
@@ -1478,7 +1483,7 @@ def _table_floors(P, lo, hi, nodes, values, floors):
         floors[q] = 0.99 * _critical_at(P, lo + (hi - lo) * (q + 1) / nb, lo, hi, nodes, values) if hi > lo else 0.0
 
 
-@_jit
+@_leaf
 def _floor_at(li, lo, hi, floors):
     """The floor of the P_cr table at leg length ``li`` (lengths outside the table's interval
     take its end bins, as the table clamps them)."""
