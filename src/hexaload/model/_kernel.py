@@ -1252,6 +1252,25 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
                 gi += W[i, 4, k] * z2[u, 4, k]
                 gi += W[i, 5, k] * z2[u, 5, k]
                 y2[u, i, k] = gi
+    # each leg's least and largest weight force over the load cases (0 without a weight), into
+    # the scratch of V^T w_g, which is no longer needed
+    g_lo = z2[0]
+    g_hi = z2[1]
+    if ncase == 0:
+        for i in range(6):
+            for k in range(nb):
+                g_lo[i, k] = 0.0
+                g_hi[i, k] = 0.0
+    else:
+        for i in range(6):
+            for k in range(nb):
+                g_lo[i, k] = y2[0, i, k]
+                g_hi[i, k] = y2[0, i, k]
+        for u in range(1, ncase):
+            for i in range(6):
+                for k in range(nb):
+                    g_lo[i, k] = min(g_lo[i, k], y2[u, i, k])
+                    g_hi[i, k] = max(g_hi[i, k], y2[u, i, k])
     # the legs' forces F_n = W diag(|w_j|^-2) y of the unit force along n, into y
     for j in range(6):
         for k in range(nb):
@@ -1293,23 +1312,22 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
             fi = y[i, k]
             fn = max(fn, abs(fi))
             cn += fi * fi / legk[i, k]
-            fc = 0.0  # the leg's largest compression over the load cases and senses
-            for u in range(max(ncase, 1)):
-                gi = y2[u, i, k] if ncase > 0 else 0.0
-                if sense != 1.0:
-                    F = f * fi - gi
-                    fa = max(fa, abs(F))
-                    fp = max(fp, F)
-                    fq = max(fq, -F)
-                    if F > fc:
-                        fc = F
-                if sense != 0.0:
-                    F = -f * fi - gi
-                    fa = max(fa, abs(F))
-                    fp = max(fp, F)
-                    fq = max(fq, -F)
-                    if F > fc:
-                        fc = F
+            # The leg's force a - g_u of sense s (a = f F_n or -f F_n) and load case u is largest
+            # at the least g_u and least at the largest (rounding is monotone, so these are the
+            # largest and least of the rounded forces themselves)
+            a = f * fi
+            hi = -math.inf
+            lo = math.inf
+            if sense != 1.0:
+                hi = max(hi, a - g_lo[i, k])
+                lo = min(lo, a - g_hi[i, k])
+            if sense != 0.0:
+                hi = max(hi, -a - g_lo[i, k])
+                lo = min(lo, -a - g_hi[i, k])
+            fp = max(fp, hi)
+            fq = max(fq, -lo)
+            fa = max(fa, max(hi, -lo))
+            fc = max(hi, 0.0)  # the leg's largest compression over the load cases and senses
             # the leg's least margin is P_cr / fc; its P_cr (the table) is needed only where the
             # table's floor could put it below the matrix's least so far and below the candidates'
             li = lens[i, k]
