@@ -137,6 +137,8 @@ N_INT_OUT = 4
 #: Relative margin by which a bound on sigma_min/sigma_max must clear the singularity
 #: threshold before it decides without the exact singular values.
 _BOUND_MARGIN = 1e-12
+#: Matrices per block of a batch (:func:`_batch_alloc`).
+_BLOCK = 64
 #: One-sided Jacobi SVD: columns count as orthogonal when |a_p . a_q| <= tol |a_p| |a_q|.
 _JACOBI_TOL = 1e-14
 #: Sweeps before the first convergence check, and the most sweeps (never reached in tests).
@@ -993,29 +995,46 @@ def _ratio_bounds(Jn, Inv):
 
 @_jit
 def _batch_alloc(m):
-    """Work arrays of :func:`_batch_svd` for up to ``m`` matrices."""
+    """Work arrays of :func:`_batch_svd` for up to ``m`` matrices.
+
+    Blocked: matrix ``k`` is lane ``k % _BLOCK`` of block ``k // _BLOCK``, and a block's row
+    ``r`` of an array of R rows per matrix holds its lanes contiguously at
+    ``(k // _BLOCK) * R * _BLOCK + r * _BLOCK + k % _BLOCK`` (:func:`_at`). The distances
+    between a block's rows are then constants, so that a loop over the lanes reading all six
+    rows of two columns is vectorised by the compiler, which it is not for rows whose distance
+    is a run-time batch size. Entry (i, j) of a matrix is row ``6 i + j``.
+    """
+    nblk = max(1, (m + _BLOCK - 1) // _BLOCK)
+    mc = nblk * _BLOCK
     return (
-        np.empty((6, 6, m)),  # W: entry (i, j) of matrix k at [i, j, k], orthogonalised in place
-        np.empty((6, m)),  # y = V^T (n, 0), rotated with the columns (out: the forces F_n)
-        np.empty((6, m)),  # column norms squared
-        np.empty((5, m)),  # per-pair scratch: |a_p|^2, |a_q|^2, a_p . a_q, cos, sin
-        np.empty(m),  # rho out
-        np.empty(m),  # max |F_i| out (unit force along n, no gravity)
-        np.empty((6, 6, m)),  # y2[q] = Jn (W_g force, W_g moment / r) of load case q (not rotated)
-        np.empty(m),  # max |F_i| out with the test force and gravity
-        np.empty(m),  # max(0, max F_i) out: the largest push
-        np.empty(m),  # max(0, max -F_i) out: the largest pull
+        np.empty(36 * mc),  # W (36 rows), orthogonalised in place
+        np.empty(6 * mc),  # y = V^T (n, 0), rotated with the columns (out: the forces F_n)
+        np.empty(6 * mc),  # column norms squared
+        np.empty(2 * _BLOCK),  # per-pair scratch of a block: cos, sin
+        np.empty(mc),  # rho out
+        np.empty(mc),  # max |F_i| out (unit force along n, no gravity)
+        np.empty(36 * mc),  # y2: row 6 q + i = row i of Jn (W_g force, W_g moment / r) of load case q (not rotated)
+        np.empty(mc),  # max |F_i| out with the test force and gravity
+        np.empty(mc),  # max(0, max F_i) out: the largest push
+        np.empty(mc),  # max(0, max -F_i) out: the largest pull
         np.zeros(2, dtype=np.int64),  # load cases held in y2; 1 when P_cr and lengths are held
-        np.ones((6, m)),  # leg axial stiffnesses k_i, N/mm
+        np.ones(6 * mc),  # leg axial stiffnesses k_i, N/mm (6 rows)
         np.empty((1, 1)),  # (unused)
-        np.empty(m),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
-        np.empty(m),  # out: min P_cr,i / F_i over the compressed legs by the table (inf: none)
-        np.empty((6, m)),  # leg lengths, mm
-        np.empty(m),  # out: that leg's length
-        np.empty(m),  # out: and its force
-        np.empty((6, m)),  # scratch: y / |w_j|^2
-        np.empty((6, 6, m)),  # scratch: V^T w_g of each load case
+        np.empty(mc),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
+        np.empty(mc),  # out: min P_cr,i / F_i over the compressed legs by the table (inf: none)
+        np.empty(6 * mc),  # leg lengths, mm (6 rows)
+        np.empty(mc),  # out: that leg's length
+        np.empty(mc),  # out: and its force
+        np.empty(1),  # (unused)
+        np.empty(12 * mc),  # scratch: each leg's least and largest weight force over the load cases (12 rows)
     )
+
+
+@_leaf
+def _at(k, rows, r):
+    """Index of row ``r`` of matrix ``k`` in a blocked batch array of ``rows`` rows per matrix."""
+    blk = k // _BLOCK
+    return blk * rows * _BLOCK + r * _BLOCK + (k - blk * _BLOCK)
 
 
 @_leaf
@@ -1023,8 +1042,9 @@ def _batch_lengths(work, k, length):
     """The leg lengths of slot ``k`` (for the buckling candidates); marks the batch as holding
     critical loads (every slot of such a batch gets them)."""
     work[10][1] = 1
+    o = _at(k, 6, 0)
     for i in range(6):
-        work[15][i, k] = length[i]
+        work[15][o + i * _BLOCK] = length[i]
 
 
 @_leaf
@@ -1038,35 +1058,73 @@ def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk):
     y2 = work[6]
     work[10][0] = ncase
     work[10][1] = 0
+    ow = _at(k, 36, 0)
+    oy = _at(k, 6, 0)
     for i in range(6):
-        work[11][i, k] = legk[i]
+        work[11][oy + i * _BLOCK] = legk[i]
     for i in range(6):
         for j in range(6):
-            W[i, j, k] = Jn[i, j]
-    y[0, k] = nvec[0]
-    y[1, k] = nvec[1]
-    y[2, k] = nvec[2]
-    y[3, k] = 0.0
-    y[4, k] = 0.0
-    y[5, k] = 0.0
+            W[ow + (6 * i + j) * _BLOCK] = Jn[i, j]
+    y[oy] = nvec[0]
+    y[oy + _BLOCK] = nvec[1]
+    y[oy + 2 * _BLOCK] = nvec[2]
+    y[oy + 3 * _BLOCK] = 0.0
+    y[oy + 4 * _BLOCK] = 0.0
+    y[oy + 5 * _BLOCK] = 0.0
     for q in range(ncase):
         w3 = wg[q, 3] / r
         w4 = wg[q, 4] / r
         w5 = wg[q, 5] / r
         for i in range(6):
-            y2[q, i, k] = (
+            y2[ow + (6 * q + i) * _BLOCK] = (
                 Jn[i, 0] * wg[q, 0] + Jn[i, 1] * wg[q, 1] + Jn[i, 2] * wg[q, 2] + Jn[i, 3] * w3 + Jn[i, 4] * w4 + Jn[i, 5] * w5
             )
 
 
 @_leaf
+def _batch_get(work, k, Jn, nvec):
+    """Matrix ``Jn`` and the first three entries of ``y`` (``n`` before any rotation) of slot
+    ``k``."""
+    W = work[0]
+    y = work[1]
+    ow = _at(k, 36, 0)
+    oy = _at(k, 6, 0)
+    for i in range(6):
+        for j in range(6):
+            Jn[i, j] = W[ow + (6 * i + j) * _BLOCK]
+    for i in range(3):
+        nvec[i] = y[oy + i * _BLOCK]
+
+
+@_leaf
+def _batch_move(src, ks, dst, kd):
+    """Copy the matrix, ``y`` and the column norms of slot ``ks`` of batch ``src`` to slot
+    ``kd`` of batch ``dst`` (what the sweeps change; the load cases are not rotated)."""
+    sw_ = _at(ks, 36, 0)
+    sy = _at(ks, 6, 0)
+    dw = _at(kd, 36, 0)
+    dy = _at(kd, 6, 0)
+    for r in range(36):
+        dst[0][dw + r * _BLOCK] = src[0][sw_ + r * _BLOCK]
+    for r in range(6):
+        dst[1][dy + r * _BLOCK] = src[1][sy + r * _BLOCK]
+        dst[2][dy + r * _BLOCK] = src[2][sy + r * _BLOCK]
+
+
+@_leaf
 def _column_norms(W, nrm, nb):
-    for j in range(6):
-        for k in range(nb):
-            nrm[j, k] = 0.0
-        for i in range(6):
-            for k in range(nb):
-                nrm[j, k] += W[i, j, k] * W[i, j, k]
+    for blk in range((nb + _BLOCK - 1) // _BLOCK):
+        # a block's views: indices from 0 that the compiler sees are not negative
+        Wb = W[blk * 36 * _BLOCK : (blk + 1) * 36 * _BLOCK]
+        nb_ = nrm[blk * 6 * _BLOCK : (blk + 1) * 6 * _BLOCK]
+        n = min(_BLOCK, nb - blk * _BLOCK)
+        for j in range(6):
+            for kk in range(n):
+                s = 0.0
+                for i in range(6):
+                    w = Wb[(6 * i + j) * _BLOCK + kk]
+                    s += w * w
+                nb_[j * _BLOCK + kk] = s
 
 
 @_leaf
@@ -1081,8 +1139,9 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
     W = work[0]
     y = work[1]
     nrm = work[2]
-    pair = work[3]
+    cs = work[3]
     conv = work[4]
+    nblk = (nb + _BLOCK - 1) // _BLOCK
     for k in range(nb):
         conv[k] = 0.0
     for sweep in range(max_sweeps + 1):
@@ -1092,14 +1151,16 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                 conv[k] = 1.0
             for p in range(5):
                 for q in range(p + 1, 6):
-                    for k in range(nb):
-                        pair[2, k] = 0.0
-                    for i in range(6):
-                        for k in range(nb):
-                            pair[2, k] += W[i, p, k] * W[i, q, k]
-                    for k in range(nb):
-                        ok = abs(pair[2, k]) <= _JACOBI_TOL * math.sqrt(nrm[p, k] * nrm[q, k])
-                        conv[k] = conv[k] if ok else 0.0
+                    for blk in range(nblk):
+                        Wb = W[blk * 36 * _BLOCK : (blk + 1) * 36 * _BLOCK]
+                        nb_ = nrm[blk * 6 * _BLOCK : (blk + 1) * 6 * _BLOCK]
+                        cb = conv[blk * _BLOCK : (blk + 1) * _BLOCK]
+                        for kk in range(min(_BLOCK, nb - blk * _BLOCK)):
+                            apq = 0.0
+                            for i in range(6):
+                                apq += Wb[(6 * i + p) * _BLOCK + kk] * Wb[(6 * i + q) * _BLOCK + kk]
+                            ok = abs(apq) <= _JACOBI_TOL * math.sqrt(nb_[p * _BLOCK + kk] * nb_[q * _BLOCK + kk])
+                            cb[kk] = cb[kk] if ok else 0.0
             done = True
             for k in range(nb):
                 done = done and conv[k] == 1.0
@@ -1107,43 +1168,43 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                 return
         for p in range(5):
             for q in range(p + 1, 6):
-                for k in range(nb):
-                    pair[0, k] = 0.0
-                    pair[1, k] = 0.0
-                    pair[2, k] = 0.0
-                for i in range(6):
-                    for k in range(nb):
-                        up = W[i, p, k]
-                        uq = W[i, q, k]
-                        pair[0, k] += up * up
-                        pair[1, k] += uq * uq
-                        pair[2, k] += up * uq
-                for k in range(nb):
-                    # rotation that zeroes a_p . a_q: tan = sign(h) g / (|h| + r) with g = a_p . a_q,
-                    # h = (|a_q|^2 - |a_p|^2) / 2, r = sqrt(h^2 + g^2); cos = sqrt((r + |h|) / 2r)
-                    g = pair[2, k]
-                    h = 0.5 * (pair[1, k] - pair[0, k])
-                    ah = abs(h)
-                    r = math.sqrt(h * h + g * g)
-                    inv = 1.0 / math.sqrt(2.0 * r * (r + ah))
-                    zero = g == 0.0
-                    pair[3, k] = 1.0 if zero else (r + ah) * inv
-                    pair[4, k] = 0.0 if zero else math.copysign(1.0, h) * g * inv
-                for i in range(6):
-                    for k in range(nb):
-                        c = pair[3, k]
-                        sn = pair[4, k]
-                        up = W[i, p, k]
-                        uq = W[i, q, k]
-                        W[i, p, k] = c * up - sn * uq
-                        W[i, q, k] = sn * up + c * uq
-                for k in range(nb):
-                    c = pair[3, k]
-                    sn = pair[4, k]
-                    yp = y[p, k]
-                    yq = y[q, k]
-                    y[p, k] = c * yp - sn * yq
-                    y[q, k] = sn * yp + c * yq
+                for blk in range(nblk):
+                    Wb = W[blk * 36 * _BLOCK : (blk + 1) * 36 * _BLOCK]
+                    yb = y[blk * 6 * _BLOCK : (blk + 1) * 6 * _BLOCK]
+                    n = min(_BLOCK, nb - blk * _BLOCK)
+                    # the rotation that zeroes a_p . a_q: tan = sign(h) g / (|h| + r) with
+                    # g = a_p . a_q, h = (|a_q|^2 - |a_p|^2) / 2, r = sqrt(h^2 + g^2);
+                    # cos = sqrt((r + |h|) / 2r)
+                    for kk in range(n):
+                        app = 0.0
+                        aqq = 0.0
+                        apq = 0.0
+                        for i in range(6):
+                            up = Wb[(6 * i + p) * _BLOCK + kk]
+                            uq = Wb[(6 * i + q) * _BLOCK + kk]
+                            app += up * up
+                            aqq += uq * uq
+                            apq += up * uq
+                        g = apq
+                        h = 0.5 * (aqq - app)
+                        ah = abs(h)
+                        r = math.sqrt(h * h + g * g)
+                        inv = 1.0 / math.sqrt(2.0 * r * (r + ah))
+                        zero = g == 0.0
+                        cs[kk] = 1.0 if zero else (r + ah) * inv
+                        cs[_BLOCK + kk] = 0.0 if zero else math.copysign(1.0, h) * g * inv
+                    for kk in range(n):
+                        c = cs[kk]
+                        sn = cs[_BLOCK + kk]
+                        for i in range(6):
+                            up = Wb[(6 * i + p) * _BLOCK + kk]
+                            uq = Wb[(6 * i + q) * _BLOCK + kk]
+                            Wb[(6 * i + p) * _BLOCK + kk] = c * up - sn * uq
+                            Wb[(6 * i + q) * _BLOCK + kk] = sn * up + c * uq
+                        yp = yb[p * _BLOCK + kk]
+                        yq = yb[q * _BLOCK + kk]
+                        yb[p * _BLOCK + kk] = c * yp - sn * yq
+                        yb[q * _BLOCK + kk] = sn * yp + c * yq
 
 
 @_leaf
@@ -1158,7 +1219,8 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
     with the columns, so ``V`` itself is never formed; the weight's load cases are held as
     ``y2 = Jn w_g`` and ``V^T w_g = diag(|w_j|^-2) W^T y2`` once the columns are orthogonal (a
     matrix-vector product per case instead of a rotation per case in every sweep). Every loop over the
-    batch is innermost, so the compiler vectorises it. The batch runs ``_JACOBI_MIN_SWEEPS``
+    batch is innermost and runs over a block's lanes (:func:`_batch_alloc`), so the compiler
+    vectorises it; per matrix the operations are those of one matrix at a time. The batch runs ``_JACOBI_MIN_SWEEPS``
     sweeps; the few matrices that need more continue one by one in ``spare`` (a work of size
     >= 1, not ``work`` itself).
 
@@ -1196,101 +1258,121 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
     marg_f = work[17]
     lens = work[15]
     buck = work[10][1] == 1
-    z = work[18]
     z2 = work[19]
     if nb == 0:
         return
+    nblk = (nb + _BLOCK - 1) // _BLOCK
+    B = _BLOCK
     if nb == 1:
         _jacobi_sweeps(work, 1, _JACOBI_MIN_SWEEPS, _JACOBI_MAX_SWEEPS)
         if rho[0] != 1.0:
             _column_norms(W, nrm, 1)
     else:
         _jacobi_sweeps(work, nb, _JACOBI_MIN_SWEEPS, _JACOBI_MIN_SWEEPS)
-        W1, y1, nrm1, y21 = spare[0], spare[1], spare[2], spare[6]
-        spare[10][0] = ncase
         for k in range(nb):
             if rho[k] == 1.0:
                 continue
-            for i in range(6):
-                y1[i, 0] = y[i, k]
-                for u in range(ncase):
-                    y21[u, i, 0] = y2[u, i, k]
-                for j in range(6):
-                    W1[i, j, 0] = W[i, j, k]
+            _batch_move(work, k, spare, 0)
             _jacobi_sweeps(spare, 1, 0, _JACOBI_MAX_SWEEPS)
             if spare[4][0] != 1.0:
-                _column_norms(W1, nrm1, 1)
-            for i in range(6):
-                y[i, k] = y1[i, 0]
-                for u in range(ncase):
-                    y2[u, i, k] = y21[u, i, 0]
-                nrm[i, k] = nrm1[i, 0]
-                for j in range(6):
-                    W[i, j, k] = W1[i, j, 0]
+                _column_norms(spare[0], spare[2], 1)
+            _batch_move(spare, 0, work, k)
     # The load cases' leg forces, in passes over the batch (per matrix the same operations as one
     # matrix at a time): V^T w_g = diag(|w_j|^-2) W^T Jn w_g (W^T W = diag |w_j|^2) from
     # y2 = Jn w_g, so that the load cases need no rotation in the sweeps, then the forces
     # W diag(|w_j|^-2) V^T w_g into y2, whose case is no longer needed.
-    for u in range(ncase):
-        for j in range(6):
-            for k in range(nb):
-                t = 0.0
-                t += W[0, j, k] * y2[u, 0, k]
-                t += W[1, j, k] * y2[u, 1, k]
-                t += W[2, j, k] * y2[u, 2, k]
-                t += W[3, j, k] * y2[u, 3, k]
-                t += W[4, j, k] * y2[u, 4, k]
-                t += W[5, j, k] * y2[u, 5, k]
-                z2[u, j, k] = t / (nrm[j, k] * nrm[j, k])
-        for i in range(6):
-            for k in range(nb):
-                gi = 0.0
-                gi += W[i, 0, k] * z2[u, 0, k]
-                gi += W[i, 1, k] * z2[u, 1, k]
-                gi += W[i, 2, k] * z2[u, 2, k]
-                gi += W[i, 3, k] * z2[u, 3, k]
-                gi += W[i, 4, k] * z2[u, 4, k]
-                gi += W[i, 5, k] * z2[u, 5, k]
-                y2[u, i, k] = gi
-    # each leg's least and largest weight force over the load cases (0 without a weight), into
-    # the scratch of V^T w_g, which is no longer needed
-    g_lo = z2[0]
-    g_hi = z2[1]
-    if ncase == 0:
-        for i in range(6):
-            for k in range(nb):
-                g_lo[i, k] = 0.0
-                g_hi[i, k] = 0.0
-    else:
-        for i in range(6):
-            for k in range(nb):
-                g_lo[i, k] = y2[0, i, k]
-                g_hi[i, k] = y2[0, i, k]
-        for u in range(1, ncase):
+    for blk in range(nblk):
+        # a block's views: indices from 0 that the compiler sees are not negative
+        Wb = W[blk * 36 * B : (blk + 1) * 36 * B]
+        y2b = y2[blk * 36 * B : (blk + 1) * 36 * B]
+        z2b = z2[blk * 12 * B : (blk + 1) * 12 * B]
+        yb = y[blk * 6 * B : (blk + 1) * 6 * B]
+        nrmb = nrm[blk * 6 * B : (blk + 1) * 6 * B]
+        n = min(B, nb - blk * B)
+        for u in range(ncase):
+            y2u = y2b[6 * u * B : (6 * u + 6) * B]
+            for kk in range(n):
+                # z = diag(|w_j|^-2) W^T y2 (sums in the order of i), then y2 = W z
+                z0 = 0.0
+                z1 = 0.0
+                z2_ = 0.0
+                z3 = 0.0
+                z4 = 0.0
+                z5 = 0.0
+                for i in range(6):
+                    yi = y2u[i * B + kk]
+                    o = 6 * i * B + kk
+                    z0 += Wb[o] * yi
+                    z1 += Wb[o + B] * yi
+                    z2_ += Wb[o + 2 * B] * yi
+                    z3 += Wb[o + 3 * B] * yi
+                    z4 += Wb[o + 4 * B] * yi
+                    z5 += Wb[o + 5 * B] * yi
+                s = nrmb[kk]
+                z0 = z0 / (s * s)
+                s = nrmb[B + kk]
+                z1 = z1 / (s * s)
+                s = nrmb[2 * B + kk]
+                z2_ = z2_ / (s * s)
+                s = nrmb[3 * B + kk]
+                z3 = z3 / (s * s)
+                s = nrmb[4 * B + kk]
+                z4 = z4 / (s * s)
+                s = nrmb[5 * B + kk]
+                z5 = z5 / (s * s)
+                for i in range(6):
+                    o = 6 * i * B + kk
+                    gi = 0.0
+                    gi += Wb[o] * z0
+                    gi += Wb[o + B] * z1
+                    gi += Wb[o + 2 * B] * z2_
+                    gi += Wb[o + 3 * B] * z3
+                    gi += Wb[o + 4 * B] * z4
+                    gi += Wb[o + 5 * B] * z5
+                    y2u[i * B + kk] = gi
+        # each leg's least and largest weight force over the load cases (0 without a weight),
+        # into the scratch of V^T w_g (rows 0-5 and 6-11), which is no longer needed
+        if ncase == 0:
+            for r in range(12):
+                for kk in range(n):
+                    z2b[r * B + kk] = 0.0
+        else:
             for i in range(6):
-                for k in range(nb):
-                    g_lo[i, k] = min(g_lo[i, k], y2[u, i, k])
-                    g_hi[i, k] = max(g_hi[i, k], y2[u, i, k])
-    # the legs' forces F_n = W diag(|w_j|^-2) y of the unit force along n, into y
-    for j in range(6):
-        for k in range(nb):
-            z[j, k] = y[j, k] / nrm[j, k]
-    for i in range(6):
-        for k in range(nb):
-            fi = 0.0
-            fi += W[i, 0, k] * z[0, k]
-            fi += W[i, 1, k] * z[1, k]
-            fi += W[i, 2, k] * z[2, k]
-            fi += W[i, 3, k] * z[3, k]
-            fi += W[i, 4, k] * z[4, k]
-            fi += W[i, 5, k] * z[5, k]
-            y[i, k] = fi
+                for kk in range(n):
+                    z2b[i * B + kk] = y2b[i * B + kk]
+                    z2b[(6 + i) * B + kk] = y2b[i * B + kk]
+            for u in range(1, ncase):
+                ou = 6 * u * B
+                for i in range(6):
+                    for kk in range(n):
+                        z2b[i * B + kk] = min(z2b[i * B + kk], y2b[ou + i * B + kk])
+                        z2b[(6 + i) * B + kk] = max(z2b[(6 + i) * B + kk], y2b[ou + i * B + kk])
+        # the legs' forces F_n = W diag(|w_j|^-2) y of the unit force along n, into y
+        for kk in range(n):
+            z0 = yb[kk] / nrmb[kk]
+            z1 = yb[B + kk] / nrmb[B + kk]
+            z2_ = yb[2 * B + kk] / nrmb[2 * B + kk]
+            z3 = yb[3 * B + kk] / nrmb[3 * B + kk]
+            z4 = yb[4 * B + kk] / nrmb[4 * B + kk]
+            z5 = yb[5 * B + kk] / nrmb[5 * B + kk]
+            for i in range(6):
+                o = 6 * i * B + kk
+                fi = 0.0
+                fi += Wb[o] * z0
+                fi += Wb[o + B] * z1
+                fi += Wb[o + 2 * B] * z2_
+                fi += Wb[o + 3 * B] * z3
+                fi += Wb[o + 4 * B] * z4
+                fi += Wb[o + 5 * B] * z5
+                yb[i * B + kk] = fi
     for k in range(nb):
+        og = _at(k, 12, 0)
+        oy = _at(k, 6, 0)
         smax = 0.0
         smin = math.inf
         for j in range(6):
-            smax = max(smax, nrm[j, k])
-            smin = min(smin, nrm[j, k])
+            smax = max(smax, nrm[oy + j * B])
+            smin = min(smin, nrm[oy + j * B])
         rho[k] = math.sqrt(smin / smax) if smax > 0.0 else 0.0
         if not (smin > 0.0):
             fmax[k] = math.inf
@@ -1309,28 +1391,30 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         mg_l = 0.0
         mg_f = 0.0
         for i in range(6):
-            fi = y[i, k]
+            fi = y[oy + i * B]
             fn = max(fn, abs(fi))
-            cn += fi * fi / legk[i, k]
+            cn += fi * fi / legk[oy + i * B]
             # The leg's force a - g_u of sense s (a = f F_n or -f F_n) and load case u is largest
             # at the least g_u and least at the largest (rounding is monotone, so these are the
             # largest and least of the rounded forces themselves)
             a = f * fi
+            g_lo = z2[og + i * B]
+            g_hi = z2[og + (6 + i) * B]
             hi = -math.inf
             lo = math.inf
             if sense != 1.0:
-                hi = max(hi, a - g_lo[i, k])
-                lo = min(lo, a - g_hi[i, k])
+                hi = max(hi, a - g_lo)
+                lo = min(lo, a - g_hi)
             if sense != 0.0:
-                hi = max(hi, -a - g_lo[i, k])
-                lo = min(lo, -a - g_hi[i, k])
+                hi = max(hi, -a - g_lo)
+                lo = min(lo, -a - g_hi)
             fp = max(fp, hi)
             fq = max(fq, -lo)
             fa = max(fa, max(hi, -lo))
             fc = max(hi, 0.0)  # the leg's largest compression over the load cases and senses
             # the leg's least margin is P_cr / fc; its P_cr (the table) is needed only where the
             # table's floor could put it below the matrix's least so far and below the candidates'
-            li = lens[i, k]
+            li = lens[oy + i * B]
             if buck and fc > 0.0 and _floor_at(li, tab_lo, tab_hi, floors) / fc < min(mg, cand_worst):
                 m_ = _critical_at(P, li, tab_lo, tab_hi, nodes, values) / fc
                 if m_ < mg:
@@ -1345,7 +1429,6 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         fabs[k] = fa
         fpush[k] = fp
         fpull[k] = fq
-
 
 @_jit
 def _scalar_work():
@@ -1617,13 +1700,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 any_bad = True
         if any_bad:
             # the last ring scanned: only the decisions are needed, from the cheap bounds
-            W, y = batch[0], batch[1]
             for m in range(nb):
-                for i in range(6):
-                    for jj in range(6):
-                        Jn[i, jj] = W[i, jj, m]
-                for i in range(3):
-                    nvec[i] = y[i, m]  # still (n, 0): the batch was not rotated
+                _batch_get(batch, m, Jn, nvec)  # y is still (n, 0): the batch was not rotated
                 if _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0
