@@ -1038,30 +1038,30 @@ def _at(k, rows, r):
 
 
 @_leaf
-def _batch_lengths(work, k, length):
-    """The leg lengths of slot ``k`` (for the buckling candidates); marks the batch as holding
-    critical loads (every slot of such a batch gets them)."""
-    work[10][1] = 1
+def _batch_lengths(flags, lens, k, length):
+    """The leg lengths of slot ``k`` (for the buckling candidates) into a batch's ``lens``
+    (``work[15]``); marks the batch as holding critical loads in its ``flags`` (``work[10]``;
+    every slot of such a batch gets them). The batch's arrays are passed, not the batch: numba
+    copies a tuple argument whole onto the stack at every call."""
+    flags[1] = 1
     o = _at(k, 6, 0)
     for i in range(6):
-        work[15][o + i * _BLOCK] = length[i]
+        lens[o + i * _BLOCK] = length[i]
 
 
 @_leaf
-def _batch_put(work, k, Jn, nvec, wg, r, ncase, legk):
+def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, r, ncase, legk):
     """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
     load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) and the legs' stiffnesses
-    ``legk`` into slot ``k`` of a batch (every slot of a batch holds
-    the same number of cases)."""
-    W = work[0]
-    y = work[1]
-    y2 = work[6]
-    work[10][0] = ncase
-    work[10][1] = 0
+    ``legk`` into slot ``k`` of a batch (every slot of a batch holds the same number of cases),
+    whose arrays ``work[0]``, ``work[1]``, ``work[6]``, ``work[10]`` and ``work[11]`` are passed
+    (numba copies a tuple argument whole onto the stack at every call)."""
+    flags[0] = ncase
+    flags[1] = 0
     ow = _at(k, 36, 0)
     oy = _at(k, 6, 0)
     for i in range(6):
-        work[11][oy + i * _BLOCK] = legk[i]
+        legk_b[oy + i * _BLOCK] = legk[i]
     for i in range(6):
         for j in range(6):
             W[ow + (6 * i + j) * _BLOCK] = Jn[i, j]
@@ -1097,18 +1097,19 @@ def _batch_get(work, k, Jn, nvec):
 
 
 @_leaf
-def _batch_move(src, ks, dst, kd):
-    """Copy the matrix, ``y`` and the column norms of slot ``ks`` of batch ``src`` to slot
-    ``kd`` of batch ``dst`` (what the sweeps change; the load cases are not rotated)."""
+def _batch_move(sW, sy_, snrm, ks, dW, dy_, dnrm, kd):
+    """Copy the matrix, ``y`` and the column norms (``work[0]``, ``work[1]``, ``work[2]``) of
+    slot ``ks`` of one batch to slot ``kd`` of another (what the sweeps change; the load cases
+    are not rotated)."""
     sw_ = _at(ks, 36, 0)
     sy = _at(ks, 6, 0)
     dw = _at(kd, 36, 0)
     dy = _at(kd, 6, 0)
     for r in range(36):
-        dst[0][dw + r * _BLOCK] = src[0][sw_ + r * _BLOCK]
+        dW[dw + r * _BLOCK] = sW[sw_ + r * _BLOCK]
     for r in range(6):
-        dst[1][dy + r * _BLOCK] = src[1][sy + r * _BLOCK]
-        dst[2][dy + r * _BLOCK] = src[2][sy + r * _BLOCK]
+        dy_[dy + r * _BLOCK] = sy_[sy + r * _BLOCK]
+        dnrm[dy + r * _BLOCK] = snrm[sy + r * _BLOCK]
 
 
 @_leaf
@@ -1272,11 +1273,11 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         for k in range(nb):
             if rho[k] == 1.0:
                 continue
-            _batch_move(work, k, spare, 0)
+            _batch_move(W, y, nrm, k, spare[0], spare[1], spare[2], 0)
             _jacobi_sweeps(spare, 1, 0, _JACOBI_MAX_SWEEPS)
             if spare[4][0] != 1.0:
                 _column_norms(spare[0], spare[2], 1)
-            _batch_move(spare, 0, work, k)
+            _batch_move(spare[0], spare[1], spare[2], 0, W, y, nrm, k)
     # The load cases' leg forces, in passes over the batch (per matrix the same operations as one
     # matrix at a time): V^T w_g = diag(|w_j|^-2) W^T Jn w_g (W^T W = diag |w_j|^2) from
     # y2 = Jn w_g, so that the load cases need no rotation in the sweeps, then the forces
@@ -1460,33 +1461,36 @@ def _scalar_work():
 
 
 @_leaf
-def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
-    """Singularity test of a finite normalised Jacobian ``Jn``.
+def _singular_bounds(thr, Jn, M, Inv):
+    """Singularity test of a finite normalised Jacobian ``Jn`` by bounds: 1 singular, 0 not,
+    -1 undecided (then :func:`_singular_jn` decides by the exact ratio).
 
-    The ratio is bounded from the Frobenius norms of ``Jn`` and its inverse; the exact value
-    (one-sided Jacobi on a batch of one) decides only where the bounds straddle the threshold.
-    Same decision as ``not (rho >= threshold)`` with the exact ``rho`` (0 for a matrix that
-    cannot be inverted).
+    The ratio is bounded from the Frobenius norms of ``Jn`` and its inverse (0 for a matrix
+    that cannot be inverted).
     """
     if not _invert(Jn, M, Inv):
-        return not (0.0 >= thr)
+        return 0 if 0.0 >= thr else 1
     lo, hi = _ratio_bounds(Jn, Inv)
     if lo >= thr:
-        return False
+        return 0
     if hi < thr:
-        return True
-    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, _ONES6)
-    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
-    return not (batch1[4][0] >= thr)
+        return 1
+    return -1
 
 
 @_leaf
-def _singular_one(P, sw, batch1):
-    """Singularity test at the pose whose legs are in ``sw`` (the cheap tests passed)."""
-    V, RA, length, nvec, Jn, M, Inv = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6]
-    if not _normalised_jacobian(P, V, RA, length, Jn):
-        return not (0.0 >= P[_THR])
-    return _singular_jn(P[_THR], Jn, nvec, M, Inv, batch1, sw[10])
+def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
+    """Singularity test of a finite normalised Jacobian ``Jn``: the bounds of
+    :func:`_singular_bounds`, and where they straddle the threshold the exact value (one-sided
+    Jacobi on a batch of one). Same decision as ``not (rho >= threshold)`` with the exact
+    ``rho`` (0 for a matrix that cannot be inverted).
+    """
+    d = _singular_bounds(thr, Jn, M, Inv)
+    if d >= 0:
+        return d == 1
+    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 1.0, 0, _ONES6)
+    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
+    return not (batch1[4][0] >= thr)
 
 
 @_leaf
@@ -1501,7 +1505,12 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     hit, kp = _interferes(P, b, V, length, nvec, Rm, sw[9], sw[17])
     if hit:
         return _INTERF, kp + 1
-    if _singular_one(P, sw, batch1):
+    # singularity (the cheap tests passed); the exact ratio only where the bounds straddle
+    Jn = sw[4]
+    if not _normalised_jacobian(P, V, RA, length, Jn):
+        return (_SINGULAR, 0) if not (0.0 >= P[_THR]) else (-1, 0)
+    d = _singular_bounds(P[_THR], Jn, sw[5], sw[6])
+    if d == 1 or (d < 0 and _singular_jn(P[_THR], Jn, nvec, sw[5], sw[6], batch1, sw[10])):
         return _SINGULAR, 0
     return -1, 0
 
@@ -1604,6 +1613,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     legk, nodes, values, floors = sw[11], sw[15], sw[16], sw[18]
     cache = sw[17]
     cache[_CACHE_VALID] = 0.0
+    bW, by, by2, bflags, blegk, blens = batch[0], batch[1], batch[6], batch[10], batch[11], batch[15]
     comp_b = batch[13]
     marg_b = batch[14]
     marg_lb = batch[16]
@@ -1687,9 +1697,9 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 if ncase > 0:
                     _gravity(P, V, RA, length, Rm, wg)
                 _leg_stiffnesses(P, length, legk)
-                _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk)
+                _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, r, ncase, legk)
                 if t_hi > t_lo:
-                    _batch_lengths(batch, nb, length)
+                    _batch_lengths(bflags, blens, nb, length)
                 slot[nb] = j
                 slot_lsi[nb] = _lsi_of(V, length, nvec, legk)
                 slot_clear[nb] = cl
@@ -1833,9 +1843,9 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             if ncase > 0:
                 _gravity(P, V, RA, length, Rm, wg)
             _leg_stiffnesses(P, length, legk)
-            _batch_put(batch, nb, Jn, nvec, wg, r, ncase, legk)
+            _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, r, ncase, legk)
             if t_hi > t_lo:
-                _batch_lengths(batch, nb, length)
+                _batch_lengths(bflags, blens, nb, length)
             nb += 1
         else:
             fmax_set = math.inf
@@ -1971,7 +1981,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1, 0, Jn, nvec, zero, 1.0, 0, sw[13])
+                    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 1.0, 0, sw[13])
                     _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
@@ -1988,7 +1998,7 @@ def inverse_condition_batch(Jn):
     zero = np.zeros((6, 6))
     ones = np.ones(6)
     for k in range(n):
-        _batch_put(work, k, Jn[k], nvec, zero, 1.0, 0, ones)
+        _batch_put(work[0], work[1], work[6], work[10], work[11], k, Jn[k], nvec, zero, 1.0, 0, ones)
     _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return work[4][:n].copy()
 
