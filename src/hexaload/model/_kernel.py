@@ -156,6 +156,11 @@ _jit = njit(cache=True, error_model="numpy")
 #: arrays as arguments and several returns (two atomic updates per array, about 10 ns each on
 #: this machine, measured), which the per-pose functions paid thousands of times per design.
 _leaf = njit(cache=True, error_model="numpy", _nrt=False)
+#: The same, inlined where it is called (numba's own inlining, before LLVM): a small function
+#: called at every pose. A call passes each array argument as a struct of 7-9 words on the
+#: stack; inlining these saves about 15 % of the kernel's time (measured; inlining the
+#: clearance search as well made it slower and the compile 60 % longer).
+_inline = njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 
 
 def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -245,7 +250,7 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 # one pose
 
 
-@_leaf
+@_inline
 def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
     """Leg vectors ``V``, ``R a_i`` (``RA``), lengths, the direction ``n`` and ``R`` (``Rm``) at
     the pose with ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``."""
@@ -295,7 +300,7 @@ def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
         length[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
 
 
-@_leaf
+@_inline
 def _cheap(P, V, length, nvec):
     """First violated non-singularity constraint (-1: none) and its first leg (1..6)."""
     lmin = P[_LMIN]
@@ -321,7 +326,7 @@ def _cheap(P, V, length, nvec):
     return -1, 0
 
 
-@_leaf
+@_inline
 def _leg_k(P, li):
     """Axial stiffness of a leg of length ``li`` under the rig's leg model, N/mm (SPEC §11.3)."""
     if not (P[_HYD] > 0.0):
@@ -335,7 +340,7 @@ def _leg_k(P, li):
     return 1.0 / (c / (E * P[_AB]) + (li - c) / (E * P[_AR]) + 1.0 / koil + P[_CJ])
 
 
-@_leaf
+@_inline
 def _lsi(P, V, length, nvec):
     """LSI = sum_i k_i (s_i . n)^2 in kN/um (k_i of the rig's leg model)."""
     total = 0.0
@@ -468,7 +473,7 @@ def _critical_at(P, li, lo, hi, nodes, values):
     return 1.0 / (q * q)
 
 
-@_leaf
+@_inline
 def _push_candidate(cand, m, li, F):
     """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
     leg length, leg force; unused rows hold inf)."""
@@ -790,7 +795,7 @@ def _interferes(P, b, V, length, nvec, Rm, seg, cache):
     return False, -1
 
 
-@_leaf
+@_inline
 def _gravity(P, V, RA, length, Rm, wg):
     """The weight wrench ``W_g`` on the platform (SPEC §11.2) of each load case into the rows of
     ``wg`` (9, 6) (N, N mm about P; rows 6-8 scratch); zeros without masses. Case k has gravity
@@ -895,7 +900,7 @@ def _gravity_case(P, V, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
     wg[q, 5] = m2
 
 
-@_leaf
+@_inline
 def _normalised_jacobian(P, V, RA, length, Jn):
     """``J diag(1, 1, 1, 1/r, 1/r, 1/r)`` into ``Jn``; returns whether every entry is finite."""
     r = P[_R]
@@ -1030,14 +1035,14 @@ def _batch_alloc(m):
     )
 
 
-@_leaf
+@_inline
 def _at(k, rows, r):
     """Index of row ``r`` of matrix ``k`` in a blocked batch array of ``rows`` rows per matrix."""
     blk = k // _BLOCK
     return blk * rows * _BLOCK + r * _BLOCK + (k - blk * _BLOCK)
 
 
-@_leaf
+@_inline
 def _batch_lengths(flags, lens, k, length):
     """The leg lengths of slot ``k`` (for the buckling candidates) into a batch's ``lens``
     (``work[15]``); marks the batch as holding critical loads in its ``flags`` (``work[10]``;
@@ -1049,7 +1054,7 @@ def _batch_lengths(flags, lens, k, length):
         lens[o + i * _BLOCK] = length[i]
 
 
-@_leaf
+@_inline
 def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, r, ncase, legk):
     """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
     load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) and the legs' stiffnesses
@@ -1520,7 +1525,7 @@ def _scan_length(psi_max, step):
     return int(math.ceil(psi_max / step - 1e-9)) + 1
 
 
-@_leaf
+@_inline
 def _scan_angle(i, step, psi_max):
     return min(i * step, psi_max)
 
@@ -1551,7 +1556,7 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 # one design
 
 
-@_leaf
+@_inline
 def _leg_stiffnesses(P, length, legk):
     """The legs' axial stiffnesses (N/mm) at a pose, into ``legk``."""
     if P[_HYD] > 0.0:
@@ -1563,7 +1568,7 @@ def _leg_stiffnesses(P, length, legk):
             legk[i] = ea / length[i]
 
 
-@_leaf
+@_inline
 def _lsi_of(V, length, nvec, legk):
     """LSI (kN/um) from the legs' stiffnesses ``legk`` of the pose: the same operations as
     :func:`_lsi`, which computes them itself."""
@@ -1574,7 +1579,7 @@ def _lsi_of(V, length, nvec, legk):
     return total / _N_PER_MM_PER_KN_PER_UM
 
 
-@_leaf
+@_inline
 def _candidate_worst(cand):
     """The largest margin the buckling candidates keep (inf while a row is unused)."""
     w = cand[0, 0]
@@ -1593,7 +1598,7 @@ def _table_floors(P, lo, hi, nodes, values, floors):
         floors[q] = 0.99 * _critical_at(P, lo + (hi - lo) * (q + 1) / nb, lo, hi, nodes, values) if hi > lo else 0.0
 
 
-@_leaf
+@_inline
 def _floor_at(li, lo, hi, floors):
     """The floor of the P_cr table at leg length ``li`` (lengths outside the table's interval
     take its end bins, as the table clamps them)."""
