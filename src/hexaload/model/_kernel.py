@@ -1018,7 +1018,8 @@ def _batch_alloc(m):
         np.empty(2 * _BLOCK),  # per-pair scratch of a block: cos, sin
         np.empty(mc),  # rho out
         np.empty(mc),  # max |F_i| out (unit force along n, no gravity)
-        np.empty(36 * mc),  # y2: row 6 q + i = row i of Jn (W_g force, W_g moment / r) of load case q (not rotated)
+        np.empty(36 * mc),  # y2: row 6 q + i = row i of Jn (W_g force, W_g moment / r) of load case q (not rotated;
+        # put as the wrench itself, multiplied by Jn at the start of :func:`_batch_svd`)
         np.empty(mc),  # max |F_i| out with the test force and gravity
         np.empty(mc),  # max(0, max F_i) out: the largest push
         np.empty(mc),  # max(0, max -F_i) out: the largest pull
@@ -1076,14 +1077,15 @@ def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, r, ncase, legk):
     y[oy + 3 * _BLOCK] = 0.0
     y[oy + 4 * _BLOCK] = 0.0
     y[oy + 5 * _BLOCK] = 0.0
+    # the load cases' wrenches, moments over r; y2 = Jn w_g is formed in a pass over the batch
+    # (:func:`_batch_svd`, before the sweeps)
     for q in range(ncase):
-        w3 = wg[q, 3] / r
-        w4 = wg[q, 4] / r
-        w5 = wg[q, 5] / r
-        for i in range(6):
-            y2[ow + (6 * q + i) * _BLOCK] = (
-                Jn[i, 0] * wg[q, 0] + Jn[i, 1] * wg[q, 1] + Jn[i, 2] * wg[q, 2] + Jn[i, 3] * w3 + Jn[i, 4] * w4 + Jn[i, 5] * w5
-            )
+        y2[ow + 6 * q * _BLOCK] = wg[q, 0]
+        y2[ow + (6 * q + 1) * _BLOCK] = wg[q, 1]
+        y2[ow + (6 * q + 2) * _BLOCK] = wg[q, 2]
+        y2[ow + (6 * q + 3) * _BLOCK] = wg[q, 3] / r
+        y2[ow + (6 * q + 4) * _BLOCK] = wg[q, 4] / r
+        y2[ow + (6 * q + 5) * _BLOCK] = wg[q, 5] / r
 
 
 @_leaf
@@ -1269,6 +1271,23 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         return
     nblk = (nb + _BLOCK - 1) // _BLOCK
     B = _BLOCK
+    # the load cases' y2 = Jn w_g from the wrenches put in y2, while W is still Jn
+    for blk in range(nblk):
+        Wb = W[blk * 36 * B : (blk + 1) * 36 * B]
+        y2b = y2[blk * 36 * B : (blk + 1) * 36 * B]
+        n = min(B, nb - blk * B)
+        for u in range(ncase):
+            y2u = y2b[6 * u * B : (6 * u + 6) * B]
+            for kk in range(n):
+                w0 = y2u[kk]
+                w1 = y2u[B + kk]
+                w2 = y2u[2 * B + kk]
+                w3 = y2u[3 * B + kk]
+                w4 = y2u[4 * B + kk]
+                w5 = y2u[5 * B + kk]
+                for i in range(6):
+                    o = 6 * i * B + kk
+                    y2u[i * B + kk] = Wb[o] * w0 + Wb[o + B] * w1 + Wb[o + 2 * B] * w2 + Wb[o + 3 * B] * w3 + Wb[o + 4 * B] * w4 + Wb[o + 5 * B] * w5
     if nb == 1:
         _jacobi_sweeps(work, 1, _JACOBI_MIN_SWEEPS, _JACOBI_MAX_SWEEPS)
         if rho[0] != 1.0:
