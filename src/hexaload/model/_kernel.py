@@ -1215,6 +1215,22 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                         yb[q * _BLOCK + kk] = sn * yp + c * yq
 
 
+@_inline
+def _w_times(Wb, kk, z0, z1, z2, z3, z4, z5, out):
+    """``out = W z`` at lane ``kk`` of a block (``Wb``, ``out``: a block's views of W and of a
+    6-row array), summed from 0 in the order of the columns."""
+    for i in range(6):
+        o = 6 * i * _BLOCK + kk
+        t = 0.0
+        t += Wb[o] * z0
+        t += Wb[o + _BLOCK] * z1
+        t += Wb[o + 2 * _BLOCK] * z2
+        t += Wb[o + 3 * _BLOCK] * z3
+        t += Wb[o + 4 * _BLOCK] * z4
+        t += Wb[o + 5 * _BLOCK] * z5
+        out[i * _BLOCK + kk] = t
+
+
 @_leaf
 def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floors, cand_worst):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
@@ -1345,16 +1361,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
                 z4 = z4 / (s * s)
                 s = nrmb[5 * B + kk]
                 z5 = z5 / (s * s)
-                for i in range(6):
-                    o = 6 * i * B + kk
-                    gi = 0.0
-                    gi += Wb[o] * z0
-                    gi += Wb[o + B] * z1
-                    gi += Wb[o + 2 * B] * z2_
-                    gi += Wb[o + 3 * B] * z3
-                    gi += Wb[o + 4 * B] * z4
-                    gi += Wb[o + 5 * B] * z5
-                    y2u[i * B + kk] = gi
+                _w_times(Wb, kk, z0, z1, z2_, z3, z4, z5, y2u)
         # each leg's least and largest weight force over the load cases (0 without a weight),
         # into the scratch of V^T w_g (rows 0-5 and 6-11), which is no longer needed
         if ncase == 0:
@@ -1380,16 +1387,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
             z3 = yb[3 * B + kk] / nrmb[3 * B + kk]
             z4 = yb[4 * B + kk] / nrmb[4 * B + kk]
             z5 = yb[5 * B + kk] / nrmb[5 * B + kk]
-            for i in range(6):
-                o = 6 * i * B + kk
-                fi = 0.0
-                fi += Wb[o] * z0
-                fi += Wb[o + B] * z1
-                fi += Wb[o + 2 * B] * z2_
-                fi += Wb[o + 3 * B] * z3
-                fi += Wb[o + 4 * B] * z4
-                fi += Wb[o + 5 * B] * z5
-                yb[i * B + kk] = fi
+            _w_times(Wb, kk, z0, z1, z2_, z3, z4, z5, yb)
     for k in range(nb):
         og = _at(k, 12, 0)
         oy = _at(k, 6, 0)
@@ -1487,7 +1485,7 @@ def _scalar_work():
 @_leaf
 def _singular_bounds(thr, Jn, M, Inv):
     """Singularity test of a finite normalised Jacobian ``Jn`` by bounds: 1 singular, 0 not,
-    -1 undecided (then :func:`_singular_jn` decides by the exact ratio).
+    -1 undecided (then :func:`_singular_exact` decides by the exact ratio).
 
     The ratio is bounded from the Frobenius norms of ``Jn`` and its inverse (0 for a matrix
     that cannot be inverted).
@@ -1512,6 +1510,12 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
     d = _singular_bounds(thr, Jn, M, Inv)
     if d >= 0:
         return d == 1
+    return _singular_exact(thr, Jn, nvec, batch1, zero)
+
+
+@_leaf
+def _singular_exact(thr, Jn, nvec, batch1, zero):
+    """``not (rho >= thr)`` with the exact ratio of ``Jn`` (one-sided Jacobi on a batch of one)."""
     _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 1.0, 0, _ONES6)
     _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return not (batch1[4][0] >= thr)
@@ -1534,7 +1538,7 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     if not _normalised_jacobian(P, V, RA, length, Jn):
         return (_SINGULAR, 0) if not (0.0 >= P[_THR]) else (-1, 0)
     d = _singular_bounds(P[_THR], Jn, sw[5], sw[6])
-    if d == 1 or (d < 0 and _singular_jn(P[_THR], Jn, nvec, sw[5], sw[6], batch1, sw[10])):
+    if d == 1 or (d < 0 and _singular_exact(P[_THR], Jn, nvec, batch1, sw[10])):
         return _SINGULAR, 0
     return -1, 0
 
