@@ -193,7 +193,7 @@ def test_kernel_table_ranks_the_critical_load(barrel):
     mech = mechanism(Design.from_name("paper-optimum"), HYDRAULIC.model_copy(update={"barrel_length": barrel}))
     A, B, P = _kernel.pack_mechanism(mech)
     nodes, values = np.empty(_kernel._NCHEB), np.empty(_kernel._NCHEB)
-    lo, hi = _kernel._buckling_table(P[0], nodes, values)
+    lo, hi = _kernel._buckling_table(P[0], nodes, values, np.empty(_kernel._NCHEB))
     assert lo < float(mech.l_min) and hi > float(mech.l_max)
     lengths = np.linspace(float(mech.l_min) - 1, float(mech.l_max) + 5, 301)
     table = np.array([_kernel._critical_at(P[0], x, lo, hi, nodes, values) for x in lengths])

@@ -250,6 +250,23 @@ def pack_mechanism(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 # one pose
 
 
+@_jit
+def _design_work(nphi, kmax):
+    """Per-design scratch of :func:`_design_indices` for ``nphi`` azimuths and up to ``kmax``
+    scan rings, allocated once per batch so that the design's function allocates nothing (it
+    is compiled without reference counting): the buckling candidates (``_NCAND``, 3); per ray
+    its code, leg and batch slot (3, nphi); per ring its eight extremes (8, kmax); per slot its
+    LSI and clearance (2, nphi); per ray its bracket (2, nphi) and whether it is refined."""
+    return (
+        np.empty((_NCAND, 3)),
+        np.empty((3, nphi), dtype=np.int64),
+        np.empty((8, max(kmax, 1))),
+        np.empty((2, nphi)),
+        np.empty((2, nphi)),
+        np.empty(nphi, dtype=np.bool_),
+    )
+
+
 @_inline
 def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
     """Leg vectors ``V``, ``R a_i`` (``RA``), lengths, the direction ``n`` and ``R`` (``Rm``) at
@@ -423,8 +440,8 @@ def _critical_load(EIb, EIr, c, b):
     return x * x
 
 
-@_jit
-def _buckling_table(P, nodes, values):
+@_leaf
+def _buckling_table(P, nodes, values, q):
     """The table that ranks the legs' critical loads: the Chebyshev series of ``1 / sqrt(P_cr)``
     (proportional to an effective length) in ``u = log(l - c)`` over the design's leg-length
     interval, from its values at the Chebyshev-Lobatto points (``values`` out: the series'
@@ -433,7 +450,8 @@ def _buckling_table(P, nodes, values):
     between the barrel's length and l_min to 5 % of the stroke beyond l_max. ``P_cr`` rises
     steeply as the rod part shortens (the barrel takes over), hence the logarithm; the table is
     within about 1e-3 of the root (measured 2e-3 at worst, with a barrel of 0.98 l_min) and only
-    ranks the candidates, whose margins :func:`_refined_margin` then takes from the exact root."""
+    ranks the candidates, whose margins :func:`_refined_margin` then takes from the exact root.
+    ``q`` is scratch of ``values.size``."""
     if not (P[_EIB] > 0.0 and P[_EIR] > 0.0):
         return 0.0, 0.0
     c = P[_C]
@@ -442,7 +460,6 @@ def _buckling_table(P, nodes, values):
     ul = math.log(lo - c)
     uh = math.log(hi - c)
     n = values.size
-    q = np.empty(n)
     for j in range(n):
         u = 0.5 * (ul + uh) + 0.5 * (uh - ul) * math.cos(math.pi * j / (n - 1))
         q[j] = 1.0 / math.sqrt(_critical_load(P[_EIB], P[_EIR], c, math.exp(u)))
@@ -1457,8 +1474,9 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
 def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
     weight wrenches of the load cases (6, 6), body segments (13, 7; a 14th row spare), zero
-    wrenches (6, 6), the pose's leg stiffnesses (6), two unused slots, ones (6), the design's
-    P_cr table (nodes, values), the clearance cache and the floors of the P_cr table."""
+    wrenches (6, 6), the pose's leg stiffnesses (6), an unused slot, the P_cr table's scratch,
+    ones (6), the design's P_cr table (nodes, values), the clearance cache and the floors of the
+    P_cr table."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -1472,7 +1490,7 @@ def _scalar_work():
         np.empty((14, 7)),
         np.zeros((6, 6)),
         np.empty(6),  # leg stiffnesses of the pose
-        np.empty(0),  # (unused)
+        np.empty(_NCHEB),  # scratch of :func:`_buckling_table`
         np.ones(6),
         np.empty(0),  # (unused)
         np.empty(_NCHEB),  # the design's P_cr table: nodes
@@ -1632,8 +1650,11 @@ def _floor_at(li, lo, hi, floors):
     return floors[int(t)] if t < nb - 1.0 else floors[nb - 1]
 
 
-@_jit
-def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, outf, outi):
+@_leaf
+def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, dw, outf, outi):
+    """The indices of one design into ``outf`` and ``outi``; ``sw``, ``batch``, ``batch1`` and
+    ``dw`` are scratch (:func:`_scalar_work`, :func:`_batch_alloc`, :func:`_design_work` for at
+    least the design's scan rings)."""
     nphi = cphi.size
     V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = (
         sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[8], sw[9], sw[10]
@@ -1674,24 +1695,40 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     psi_max = P[_PSIMAX]
     thr = P[_THR]
     K = _scan_length(psi_max, step)
-    t_lo, t_hi = _buckling_table(P, nodes, values)
+    t_lo, t_hi = _buckling_table(P, nodes, values, sw[12])
     _table_floors(P, t_lo, t_hi, nodes, values, floors)
-    cand = np.full((_NCAND, 3), math.inf)  # buckling candidates of the GLI pose set
+    cand = dw[0]  # buckling candidates of the GLI pose set
+    for k in range(_NCAND):
+        for q in range(3):
+            cand[k, q] = math.inf
 
     # ---- ring scan: ring by ring, up to the first ring that holds an infeasible pose ----------
-    ray_code = np.full(nphi, -1, dtype=np.int64)
-    ray_leg = np.zeros(nphi, dtype=np.int64)
-    ring_fmax = np.zeros(K)  # max_i |F_i| (unit force) over the feasible poses of a ring
-    ring_abs = np.zeros(K)  # the same with the test force and gravity
-    ring_push = np.zeros(K)
-    ring_pull = np.zeros(K)
-    ring_lsi = np.full(K, math.inf)
-    ring_rho = np.full(K, math.inf)
-    ring_clear = np.full(K, math.inf)
-    ring_comp = np.zeros(K)  # the largest compliance along n at Q (mm/N)
-    slot = np.empty(nphi, dtype=np.int64)
-    slot_lsi = np.empty(nphi)
-    slot_clear = np.empty(nphi)
+    ray_code = dw[1][0]
+    ray_leg = dw[1][1]
+    slot = dw[1][2]
+    for j in range(nphi):
+        ray_code[j] = -1
+        ray_leg[j] = 0
+    rings = dw[2]
+    ring_fmax = rings[0]  # max_i |F_i| (unit force) over the feasible poses of a ring
+    ring_abs = rings[1]  # the same with the test force and gravity
+    ring_push = rings[2]
+    ring_pull = rings[3]
+    ring_lsi = rings[4]
+    ring_rho = rings[5]
+    ring_clear = rings[6]
+    ring_comp = rings[7]  # the largest compliance along n at Q (mm/N)
+    for kr in range(K):
+        ring_fmax[kr] = 0.0
+        ring_abs[kr] = 0.0
+        ring_push[kr] = 0.0
+        ring_pull[kr] = 0.0
+        ring_lsi[kr] = math.inf
+        ring_rho[kr] = math.inf
+        ring_clear[kr] = math.inf
+        ring_comp[kr] = 0.0
+    slot_lsi = dw[3][0]
+    slot_clear = dw[3][1]
     k_bad = K
     clear_run = math.inf  # smallest clearance so far over the scanned rings
     for kr in range(K):
@@ -1784,9 +1821,13 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         limit = ray_code[0]
         limit_leg = ray_leg[0]
     else:
-        lo_b = np.full(nphi, _scan_angle(k_bad - 1, step, psi_max))
-        hi_b = np.full(nphi, _scan_angle(k_bad, step, psi_max))
-        active = ray_code >= 0
+        lo_b = dw[4][0]
+        hi_b = dw[4][1]
+        active = dw[5]
+        for j in range(nphi):
+            lo_b[j] = _scan_angle(k_bad - 1, step, psi_max)
+            hi_b[j] = _scan_angle(k_bad, step, psi_max)
+            active[j] = ray_code[j] >= 0
         # A ray whose bracket lies wholly above another ray's cannot hold the minimum (its
         # midpoint ends above the other's), so it is dropped as soon as a feasible sample lies
         # above the lowest upper end found so far; ties are kept, so the first azimuth of the
@@ -1935,8 +1976,13 @@ def indices_batch(A, B, P, phi, wphi, gx, gw, frac, step, n_iter, outf, outi):
     sw = _scalar_work()
     batch = _batch_alloc(phi.size)
     batch1 = _batch_alloc(1)
+    kmax = 1
     for i in range(A.shape[0]):
-        _design_indices(A[i], B[i], P[i], cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, outf[i], outi[i])
+        if P[i, _PSIMAX] >= 0.0:  # NaN: the design returns before its scan
+            kmax = max(kmax, _scan_length(P[i, _PSIMAX], step))
+    dw = _design_work(phi.size, kmax)
+    for i in range(A.shape[0]):
+        _design_indices(A[i], B[i], P[i], cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, dw, outf[i], outi[i])
 
 
 @_jit
