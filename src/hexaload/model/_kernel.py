@@ -813,7 +813,7 @@ def _interferes(P, b, V, length, nvec, Rm, seg, cache):
 
 
 @_inline
-def _gravity(P, V, RA, length, Rm, wg):
+def _gravity(P, Jn, RA, length, Rm, wg):
     """The weight wrench ``W_g`` on the platform (SPEC §11.2) of each load case into the rows of
     ``wg`` (9, 6) (N, N mm about P; rows 6-8 scratch); zeros without masses. Case k has gravity
     and centre of mass ``P[_CASES + 6 k : _CASES + 6 k + 6]``; the first case is the rig's own.
@@ -832,7 +832,7 @@ def _gravity(P, V, RA, length, Rm, wg):
     mr = P[_MR]
     mr_cr = mr * P[_CR]
     if ncase == 1:
-        _gravity_case(P, V, RA, length, Rm, wg, 0, m, mb_cb, mr, mr_cr)
+        _gravity_case(P, Jn, RA, length, Rm, wg, 0, m, mb_cb, mr, mr_cr)
         return
     # A in wg[6:9, 0:3] and B in wg[6:9, 3:6] (the rows below the load cases are scratch)
     for r in range(6, 9):
@@ -840,9 +840,9 @@ def _gravity(P, V, RA, length, Rm, wg):
             wg[r, c] = 0.0
     for i in range(6):
         li = length[i]
-        sv0 = V[i, 0] / li
-        sv1 = V[i, 1] / li
-        sv2 = V[i, 2] / li
+        sv0 = Jn[i, 0]
+        sv1 = Jn[i, 1]
+        sv2 = Jn[i, 2]
         coef = (mb_cb - mr_cr) / li
         a0 = RA[i, 0]
         a1 = RA[i, 1]
@@ -878,7 +878,7 @@ def _gravity(P, V, RA, length, Rm, wg):
 
 
 @_leaf
-def _gravity_case(P, V, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
+def _gravity_case(P, Jn, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
     """``W_g`` of load case ``q`` leg by leg (one case: fewer operations than forming A and B)."""
     o = _CASES + 6 * q
     g0 = P[o]
@@ -895,9 +895,9 @@ def _gravity_case(P, V, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
     m2 = c0 * f1 - c1 * f0
     for i in range(6):
         li = length[i]
-        s0 = V[i, 0] / li
-        s1 = V[i, 1] / li
-        s2 = V[i, 2] / li
+        s0 = Jn[i, 0]
+        s1 = Jn[i, 1]
+        s2 = Jn[i, 2]
         coef = (mb_cb - mr_cr) / li
         gs = g0 * s0 + g1 * s1 + g2 * s2
         G0 = mr * g0 + coef * (g0 - gs * s0)
@@ -1760,7 +1760,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             clear_run = min(clear_run, cl)
             if _normalised_jacobian(P, V, RA, length, Jn):
                 if ncase > 0:
-                    _gravity(P, V, RA, length, Rm, wg)
+                    _gravity(P, Jn, RA, length, Rm, wg)
                 _leg_stiffnesses(P, length, legk)
                 _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, r, ncase, legk)
                 if t_hi > t_lo:
@@ -1910,7 +1910,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         clear_min = min(clear_min, cl)
         if _normalised_jacobian(P, V, RA, length, Jn):
             if ncase > 0:
-                _gravity(P, V, RA, length, Rm, wg)
+                _gravity(P, Jn, RA, length, Rm, wg)
             _leg_stiffnesses(P, length, legk)
             _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, r, ncase, legk)
             if t_hi > t_lo:
