@@ -1073,9 +1073,10 @@ def _batch_lengths(flags, lens, k, length):
 
 
 @_inline
-def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, r, ncase, legk):
+def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, ncase, legk):
     """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
-    load cases (moments scaled by ``1 / r`` as ``Jn``'s columns are) and the legs' stiffnesses
+    load cases (N, N mm: :func:`_batch_svd` scales the moments by ``1 / r`` as ``Jn``'s columns
+    are, in a pass over the batch) and the legs' stiffnesses
     ``legk`` into slot ``k`` of a batch (every slot of a batch holds the same number of cases),
     whose arrays ``work[0]``, ``work[1]``, ``work[6]``, ``work[10]`` and ``work[11]`` are passed
     (numba copies a tuple argument whole onto the stack at every call)."""
@@ -1094,15 +1095,11 @@ def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, r, ncase, legk):
     y[oy + 3 * _BLOCK] = 0.0
     y[oy + 4 * _BLOCK] = 0.0
     y[oy + 5 * _BLOCK] = 0.0
-    # the load cases' wrenches, moments over r; y2 = Jn w_g is formed in a pass over the batch
-    # (:func:`_batch_svd`, before the sweeps)
+    # the load cases' wrenches; y2 = Jn diag(1, 1, 1, 1/r, 1/r, 1/r) w_g is formed in a pass over
+    # the batch (:func:`_batch_svd`, before the sweeps)
     for q in range(ncase):
-        y2[ow + 6 * q * _BLOCK] = wg[q, 0]
-        y2[ow + (6 * q + 1) * _BLOCK] = wg[q, 1]
-        y2[ow + (6 * q + 2) * _BLOCK] = wg[q, 2]
-        y2[ow + (6 * q + 3) * _BLOCK] = wg[q, 3] / r
-        y2[ow + (6 * q + 4) * _BLOCK] = wg[q, 4] / r
-        y2[ow + (6 * q + 5) * _BLOCK] = wg[q, 5] / r
+        for j in range(6):
+            y2[ow + (6 * q + j) * _BLOCK] = wg[q, j]
 
 
 @_leaf
@@ -1304,7 +1301,9 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         return
     nblk = (nb + _BLOCK - 1) // _BLOCK
     B = _BLOCK
-    # the load cases' y2 = Jn w_g from the wrenches put in y2, while W is still Jn
+    r = P[_R] if ncase > 0 else 1.0  # (batches without load cases pass any P)
+    # the load cases' y2 = Jn w_g from the wrenches put in y2 (moments over r), while W is
+    # still Jn
     for blk in range(nblk):
         Wb = W[blk * 36 * B : (blk + 1) * 36 * B]
         y2b = y2[blk * 36 * B : (blk + 1) * 36 * B]
@@ -1315,9 +1314,9 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
                 w0 = y2u[kk]
                 w1 = y2u[B + kk]
                 w2 = y2u[2 * B + kk]
-                w3 = y2u[3 * B + kk]
-                w4 = y2u[4 * B + kk]
-                w5 = y2u[5 * B + kk]
+                w3 = y2u[3 * B + kk] / r
+                w4 = y2u[4 * B + kk] / r
+                w5 = y2u[5 * B + kk] / r
                 for i in range(6):
                     o = 6 * i * B + kk
                     y2u[i * B + kk] = Wb[o] * w0 + Wb[o + B] * w1 + Wb[o + 2 * B] * w2 + Wb[o + 3 * B] * w3 + Wb[o + 4 * B] * w4 + Wb[o + 5 * B] * w5
@@ -1534,7 +1533,7 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
 @_leaf
 def _singular_exact(thr, Jn, nvec, batch1, zero):
     """``not (rho >= thr)`` with the exact ratio of ``Jn`` (one-sided Jacobi on a batch of one)."""
-    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 1.0, 0, _ONES6)
+    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 0, _ONES6)
     _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return not (batch1[4][0] >= thr)
 
@@ -1678,7 +1677,6 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     ncase = int(P[_NCASE]) if P[_MASS] > 0.0 else 0
     body = P[_BODY] > 0.0
     clear = P[_CLEAR]
-    r = P[_R]
     for j in range(N_FLOAT_OUT):
         outf[j] = math.nan
     outi[0] = _NOHOME
@@ -1762,7 +1760,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 if ncase > 0:
                     _gravity(P, Jn, RA, length, Rm, wg)
                 _leg_stiffnesses(P, length, legk)
-                _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, r, ncase, legk)
+                _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, ncase, legk)
                 if t_hi > t_lo:
                     _batch_lengths(bflags, blens, nb, length)
                 slot[nb] = j
@@ -1912,7 +1910,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             if ncase > 0:
                 _gravity(P, Jn, RA, length, Rm, wg)
             _leg_stiffnesses(P, length, legk)
-            _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, r, ncase, legk)
+            _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, ncase, legk)
             if t_hi > t_lo:
                 _batch_lengths(bflags, blens, nb, length)
             nb += 1
@@ -2055,7 +2053,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 1.0, 0, sw[13])
+                    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 0, sw[13])
                     _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
@@ -2072,7 +2070,7 @@ def inverse_condition_batch(Jn):
     zero = np.zeros((6, 6))
     ones = np.ones(6)
     for k in range(n):
-        _batch_put(work[0], work[1], work[6], work[10], work[11], k, Jn[k], nvec, zero, 1.0, 0, ones)
+        _batch_put(work[0], work[1], work[6], work[10], work[11], k, Jn[k], nvec, zero, 0, ones)
     _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return work[4][:n].copy()
 
