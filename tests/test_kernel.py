@@ -139,3 +139,34 @@ def test_the_kernel_is_imported_at_the_first_evaluation_only():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
     assert out.stdout.split() == ["False", "True"]
+
+
+@pytest.mark.parametrize("rig_name", ["default", "physical"])
+def test_a_jacobian_that_is_not_finite_is_singular_or_left_out(rig_name):
+    """A platform radius of 0 makes every pose's normalised Jacobian infinite (its moments are
+    divided by r): with a threshold the home pose is singular (WSI 0); with threshold 0 such
+    poses are left out of the scan, and the GLI pose set, which holds them, has no finite force
+    (GLI 0, infinite peak forces) and no buckling margin."""
+    from hexaload.model import _kernel
+    from hexaload.model.indices import _search_arrays
+
+    rig = Rig() if rig_name == "default" else Rig(
+        barrel_diameter=160.0, bore_diameter=100.0, rod_diameter=70.0, loading_rod_diameter=60.0,
+        leg_clearance=10.0, barrel_mass=28.0, rod_mass=12.0, moving_mass=400.0,
+        moving_com=(20.0, -10.0, -120.0), gravity=(0.5, -0.3, -9.79), test_force_sense="both",
+        leg_model="hydraulic",
+    )
+    A, B, P = _kernel.pack_mechanism(mechanism(np.array([[300.0, 25.0, 25.0, 0.9, 350.0]]), rig))
+    P[:, _kernel._R] = 0.0
+    phi, wphi, gx, gw, step, n_iter, frac = _search_arrays(IndexSettings(use_symmetry=False))
+    outf = np.empty((1, _kernel.N_FLOAT_OUT))
+    outi = np.empty((1, _kernel.N_INT_OUT), dtype=np.int64)
+    _kernel.indices_batch(A, B, P, phi, wphi, gx, gw, frac, step, n_iter, outf, outi)
+    assert outf[0, 0] == 0.0 and outi[0, 0] == _kernel._SINGULAR
+    P[:, _kernel._THR] = 0.0
+    _kernel.indices_batch(A, B, P, phi, wphi, gx, gw, frac, step, n_iter, outf, outi)
+    assert outf[0, 0] > 0.0  # the scan goes on past poses it leaves out
+    assert outf[0, 2] == 0.0 and outf[0, 3] == np.inf and outf[0, 5] == 0.0  # GLI, peak force, rho
+    if rig_name == "physical":
+        assert outf[0, 7] == np.inf and outf[0, 8] == np.inf  # peak push and pull
+        assert outf[0, _kernel._OUT_MARGIN] == 0.0  # a singular pose of the set: no margin

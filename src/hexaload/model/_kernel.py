@@ -813,111 +813,6 @@ def _interferes(P, b, V, length, nvec, Rm, seg, cache):
 
 
 @_inline
-def _gravity(P, Jn, RA, length, Rm, wg):
-    """The weight wrench ``W_g`` on the platform (SPEC §11.2) of each load case into the rows of
-    ``wg`` (9, 6) (N, N mm about P; rows 6-8 scratch); zeros without masses. Case k has gravity
-    and centre of mass ``P[_CASES + 6 k : _CASES + 6 k + 6]``; the first case is the rig's own.
-
-    The legs' weights are linear in g: ``sum_i G_i = A g`` and ``sum_i (R a_i) x G_i = B g`` with
-    ``A = sum_i M_i``, ``B = sum_i [R a_i]_x M_i`` and ``M_i = m_r I + coef_i (I - s_i s_i^T)``;
-    with several load cases A and B are formed once per pose."""
-    ncase = int(P[_NCASE])
-    for q in range(ncase):
-        for k in range(6):
-            wg[q, k] = 0.0
-    if not (P[_MASS] > 0.0):
-        return
-    m = P[_M]
-    mb_cb = P[_MB] * P[_CB]
-    mr = P[_MR]
-    mr_cr = mr * P[_CR]
-    if ncase == 1:
-        _gravity_case(P, Jn, RA, length, Rm, wg, 0, m, mb_cb, mr, mr_cr)
-        return
-    # A in wg[6:9, 0:3] and B in wg[6:9, 3:6] (the rows below the load cases are scratch)
-    for r in range(6, 9):
-        for c in range(6):
-            wg[r, c] = 0.0
-    for i in range(6):
-        li = length[i]
-        sv0 = Jn[i, 0]
-        sv1 = Jn[i, 1]
-        sv2 = Jn[i, 2]
-        coef = (mb_cb - mr_cr) / li
-        a0 = RA[i, 0]
-        a1 = RA[i, 1]
-        a2 = RA[i, 2]
-        for c in range(3):
-            sc = sv0 if c == 0 else (sv1 if c == 1 else sv2)
-            m0c = (mr + coef if c == 0 else 0.0) - coef * sv0 * sc
-            m1c = (mr + coef if c == 1 else 0.0) - coef * sv1 * sc
-            m2c = (mr + coef if c == 2 else 0.0) - coef * sv2 * sc
-            wg[6, c] += m0c
-            wg[7, c] += m1c
-            wg[8, c] += m2c
-            wg[6, 3 + c] += a1 * m2c - a2 * m1c
-            wg[7, 3 + c] += a2 * m0c - a0 * m2c
-            wg[8, 3 + c] += a0 * m1c - a1 * m0c
-    for q in range(ncase):
-        o = _CASES + 6 * q
-        g0 = P[o]
-        g1 = P[o + 1]
-        g2 = P[o + 2]
-        c0 = Rm[0, 0] * P[o + 3] + Rm[0, 1] * P[o + 4] + Rm[0, 2] * P[o + 5]
-        c1 = Rm[1, 0] * P[o + 3] + Rm[1, 1] * P[o + 4] + Rm[1, 2] * P[o + 5]
-        c2 = Rm[2, 0] * P[o + 3] + Rm[2, 1] * P[o + 4] + Rm[2, 2] * P[o + 5]
-        f0 = m * g0
-        f1 = m * g1
-        f2 = m * g2
-        wg[q, 0] = f0 + wg[6, 0] * g0 + wg[6, 1] * g1 + wg[6, 2] * g2
-        wg[q, 1] = f1 + wg[7, 0] * g0 + wg[7, 1] * g1 + wg[7, 2] * g2
-        wg[q, 2] = f2 + wg[8, 0] * g0 + wg[8, 1] * g1 + wg[8, 2] * g2
-        wg[q, 3] = c1 * f2 - c2 * f1 + wg[6, 3] * g0 + wg[6, 4] * g1 + wg[6, 5] * g2
-        wg[q, 4] = c2 * f0 - c0 * f2 + wg[7, 3] * g0 + wg[7, 4] * g1 + wg[7, 5] * g2
-        wg[q, 5] = c0 * f1 - c1 * f0 + wg[8, 3] * g0 + wg[8, 4] * g1 + wg[8, 5] * g2
-
-
-@_leaf
-def _gravity_case(P, Jn, RA, length, Rm, wg, q, m, mb_cb, mr, mr_cr):
-    """``W_g`` of load case ``q`` leg by leg (one case: fewer operations than forming A and B)."""
-    o = _CASES + 6 * q
-    g0 = P[o]
-    g1 = P[o + 1]
-    g2 = P[o + 2]
-    c0 = Rm[0, 0] * P[o + 3] + Rm[0, 1] * P[o + 4] + Rm[0, 2] * P[o + 5]
-    c1 = Rm[1, 0] * P[o + 3] + Rm[1, 1] * P[o + 4] + Rm[1, 2] * P[o + 5]
-    c2 = Rm[2, 0] * P[o + 3] + Rm[2, 1] * P[o + 4] + Rm[2, 2] * P[o + 5]
-    f0 = m * g0
-    f1 = m * g1
-    f2 = m * g2
-    m0 = c1 * f2 - c2 * f1
-    m1 = c2 * f0 - c0 * f2
-    m2 = c0 * f1 - c1 * f0
-    for i in range(6):
-        li = length[i]
-        s0 = Jn[i, 0]
-        s1 = Jn[i, 1]
-        s2 = Jn[i, 2]
-        coef = (mb_cb - mr_cr) / li
-        gs = g0 * s0 + g1 * s1 + g2 * s2
-        G0 = mr * g0 + coef * (g0 - gs * s0)
-        G1 = mr * g1 + coef * (g1 - gs * s1)
-        G2 = mr * g2 + coef * (g2 - gs * s2)
-        f0 += G0
-        f1 += G1
-        f2 += G2
-        m0 += RA[i, 1] * G2 - RA[i, 2] * G1
-        m1 += RA[i, 2] * G0 - RA[i, 0] * G2
-        m2 += RA[i, 0] * G1 - RA[i, 1] * G0
-    wg[q, 0] = f0
-    wg[q, 1] = f1
-    wg[q, 2] = f2
-    wg[q, 3] = m0
-    wg[q, 4] = m1
-    wg[q, 5] = m2
-
-
-@_inline
 def _normalised_jacobian(P, V, RA, length, Jn):
     """``J diag(1, 1, 1, 1/r, 1/r, 1/r)`` into ``Jn``; returns whether every entry is finite."""
     r = P[_R]
@@ -1042,13 +937,14 @@ def _batch_alloc(m):
         np.empty(mc),  # max(0, max -F_i) out: the largest pull
         np.zeros(2, dtype=np.int64),  # load cases held in y2; 1 when P_cr and lengths are held
         np.ones(6 * mc),  # leg axial stiffnesses k_i, N/mm (6 rows)
-        np.empty((1, 1)),  # (unused)
+        np.empty(27 * mc),  # rows 0-8: R (row 3 q + c = R[q, c]); rows 9-26: R a_i (row 9 + 3 i + c), then A, B
+        # of the weight (:func:`_batch_prepare`)
         np.empty(mc),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
         np.empty(mc),  # out: min P_cr,i / F_i over the compressed legs by the table (inf: none)
         np.empty(6 * mc),  # leg lengths, mm (6 rows)
         np.empty(mc),  # out: that leg's length
         np.empty(mc),  # out: and its force
-        np.empty(1),  # (unused)
+        np.empty(mc),  # 1 where an entry of Jn is not finite (:func:`_batch_prepare`), else 0
         np.empty(12 * mc),  # scratch: each leg's least and largest weight force over the load cases (12 rows)
     )
 
@@ -1061,26 +957,12 @@ def _at(k, rows, r):
 
 
 @_inline
-def _batch_lengths(flags, lens, k, length):
-    """The leg lengths of slot ``k`` (for the buckling candidates) into a batch's ``lens``
-    (``work[15]``); marks the batch as holding critical loads in its ``flags`` (``work[10]``;
-    every slot of such a batch gets them). The batch's arrays are passed, not the batch: numba
-    copies a tuple argument whole onto the stack at every call."""
-    flags[1] = 1
-    o = _at(k, 6, 0)
-    for i in range(6):
-        lens[o + i * _BLOCK] = length[i]
-
-
-@_inline
-def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, ncase, legk):
-    """Put matrix ``Jn``, the force direction ``n``, the weight wrenches ``wg`` of ``ncase``
-    load cases (N, N mm: :func:`_batch_svd` scales the moments by ``1 / r`` as ``Jn``'s columns
-    are, in a pass over the batch) and the legs' stiffnesses
-    ``legk`` into slot ``k`` of a batch (every slot of a batch holds the same number of cases),
-    whose arrays ``work[0]``, ``work[1]``, ``work[6]``, ``work[10]`` and ``work[11]`` are passed
-    (numba copies a tuple argument whole onto the stack at every call)."""
-    flags[0] = ncase
+def _batch_put(W, y, flags, legk_b, k, Jn, nvec, legk):
+    """Put matrix ``Jn``, the force direction ``n`` and the legs' stiffnesses ``legk`` into slot
+    ``k`` of a batch without load cases, whose arrays ``work[0]``, ``work[1]``, ``work[10]`` and
+    ``work[11]`` are passed (numba copies a tuple argument whole onto the stack at every call).
+    The poses of a design's scan are put by :func:`_batch_put_pose`."""
+    flags[0] = 0
     flags[1] = 0
     ow = _at(k, 36, 0)
     oy = _at(k, 6, 0)
@@ -1095,11 +977,268 @@ def _batch_put(W, y, y2, flags, legk_b, k, Jn, nvec, wg, ncase, legk):
     y[oy + 3 * _BLOCK] = 0.0
     y[oy + 4 * _BLOCK] = 0.0
     y[oy + 5 * _BLOCK] = 0.0
-    # the load cases' wrenches; y2 = Jn diag(1, 1, 1, 1/r, 1/r, 1/r) w_g is formed in a pass over
-    # the batch (:func:`_batch_svd`, before the sweeps)
-    for q in range(ncase):
-        for j in range(6):
-            y2[ow + (6 * q + j) * _BLOCK] = wg[q, j]
+
+
+@_inline
+def _batch_put_pose(W, y, lens, G, flags, k, V, RA, length, nvec, Rm, ncase, buck):
+    """Put a pose of :func:`_design_indices` into slot ``k`` of a batch, whose arrays ``work[0]``
+    (the legs' vectors ``v_i`` in the rows of Jn's first three columns), ``work[1]`` (``n``),
+    ``work[15]`` (the leg lengths), ``work[12]`` (``R a_i`` and, with ``ncase`` load cases,
+    ``R``) and ``work[10]`` are passed; :func:`_batch_prepare` then forms the slot's Jacobian,
+    stiffnesses and weights. ``buck``: the batch also holds critical loads (every slot of a
+    batch holds the same)."""
+    flags[0] = ncase
+    flags[1] = 1 if buck else 0
+    ow = _at(k, 36, 0)
+    oy = _at(k, 6, 0)
+    og = _at(k, 27, 0)
+    for i in range(6):
+        for j in range(3):
+            W[ow + (6 * i + j) * _BLOCK] = V[i, j]
+            G[og + (9 + 3 * i + j) * _BLOCK] = RA[i, j]
+        lens[oy + i * _BLOCK] = length[i]
+    y[oy] = nvec[0]
+    y[oy + _BLOCK] = nvec[1]
+    y[oy + 2 * _BLOCK] = nvec[2]
+    y[oy + 3 * _BLOCK] = 0.0
+    y[oy + 4 * _BLOCK] = 0.0
+    y[oy + 5 * _BLOCK] = 0.0
+    if ncase > 0:
+        for q in range(3):
+            for c in range(3):
+                G[og + (3 * q + c) * _BLOCK] = Rm[q, c]
+
+
+@_leaf
+def _batch_prepare(work, nb, P, lsi_out):
+    """The first ``nb`` slots' Jacobians ``Jn`` (in place of the legs' vectors), legs'
+    stiffnesses, LSI (kN/um, into ``lsi_out[k]``) and the weight wrenches of the load cases
+    (SPEC §11.2, into ``y2``: N, N mm about P) of the poses put by :func:`_batch_put_pose`, in
+    passes over each block's lanes, which the compiler vectorises; per slot the operations of
+    :func:`_normalised_jacobian`, :func:`_leg_k` and :func:`_lsi` (LSI from the stiffnesses).
+    ``work[18][k]`` is set to 1 where an entry of a slot's Jn is not finite (its other results
+    are then meaningless), else 0. The rig's scalars are read into locals first, and each pass
+    touches few arrays: the vectoriser gives up on a loop that needs too many run-time alias
+    checks.
+
+    The weight: case k has gravity and centre of mass ``P[_CASES + 6 k : _CASES + 6 k + 6]``
+    (the first case is the rig's own); the legs' directions ``s_i = v_i / l_i`` are read from
+    Jn's first columns (the same quotients). The legs' weights are linear in g:
+    ``sum_i G_i = A g`` and ``sum_i (R a_i) x G_i = B g`` with ``A = sum_i M_i``,
+    ``B = sum_i [R a_i]_x M_i`` and ``M_i = m_r I + coef_i (I - s_i s_i^T)``; with several load
+    cases A and B are formed once per pose, with one case the legs' weights are summed leg by
+    leg (fewer operations)."""
+    W = work[0]
+    y = work[1]
+    y2 = work[6]
+    ncase = work[10][0]
+    legk = work[11]
+    G = work[12]
+    lens = work[15]
+    dead = work[18]
+    B = _BLOCK
+    r = P[_R]
+    hyd = P[_HYD] > 0.0
+    ea = P[_EA]
+    m = P[_M]
+    mb_cb = P[_MB] * P[_CB]
+    mr = P[_MR]
+    mr_cr = mr * P[_CR]
+    # the hydraulic leg (:func:`_leg_k`)
+    c_ = P[_C]
+    E = P[_E]
+    l0 = P[_L0]
+    Ap = P[_AP]
+    Aa = P[_AA]
+    beta = P[_BETA]
+    v0 = P[_V0]
+    stroke = P[_STROKE]
+    eab = E * P[_AB]
+    ear = E * P[_AR]
+    cj = P[_CJ]
+    for blk in range((nb + B - 1) // B):
+        # a block's views: indices from 0 that the compiler sees are not negative
+        Wb = W[blk * 36 * B : (blk + 1) * 36 * B]
+        yb = y[blk * 6 * B : (blk + 1) * 6 * B]
+        y2b = y2[blk * 36 * B : (blk + 1) * 36 * B]
+        kb = legk[blk * 6 * B : (blk + 1) * 6 * B]
+        Gb = G[blk * 27 * B : (blk + 1) * 27 * B]
+        lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
+        db = dead[blk * B : (blk + 1) * B]
+        lsib = lsi_out[blk * B : blk * B + B]
+        n = min(B, nb - blk * B)
+        if hyd:
+            for i in range(6):
+                for kk in range(n):
+                    li = lb[i * B + kk]
+                    x = li - l0
+                    koil = beta * (Ap * Ap / (Ap * x + v0) + Aa * Aa / (Aa * (stroke - x) + v0))
+                    kb[i * B + kk] = 1.0 / (c_ / eab + (li - c_) / ear + 1.0 / koil + cj)
+        else:
+            for i in range(6):
+                for kk in range(n):
+                    kb[i * B + kk] = ea / lb[i * B + kk]
+        # LSI, from the legs' vectors (before Jn takes their place)
+        for kk in range(n):
+            n0 = yb[kk]
+            n1 = yb[B + kk]
+            n2 = yb[2 * B + kk]
+            total = 0.0
+            for i in range(6):
+                o = 6 * i * B + kk
+                c = (Wb[o] * n0 + Wb[o + B] * n1 + Wb[o + 2 * B] * n2) / lb[i * B + kk]
+                total += kb[i * B + kk] * c * c
+            lsib[kk] = total / _N_PER_MM_PER_KN_PER_UM
+        for kk in range(n):
+            fin = 0.0
+            for i in range(6):
+                o = 6 * i * B + kk
+                rax = Gb[(9 + 3 * i) * B + kk]
+                ray = Gb[(10 + 3 * i) * B + kk]
+                raz = Gb[(11 + 3 * i) * B + kk]
+                li = lb[i * B + kk]
+                sx = Wb[o] / li
+                sy = Wb[o + B] / li
+                sz = Wb[o + 2 * B] / li
+                j3 = (ray * sz - raz * sy) / r
+                j4 = (raz * sx - rax * sz) / r
+                j5 = (rax * sy - ray * sx) / r
+                Wb[o] = sx
+                Wb[o + B] = sy
+                Wb[o + 2 * B] = sz
+                Wb[o + 3 * B] = j3
+                Wb[o + 4 * B] = j4
+                Wb[o + 5 * B] = j5
+                # x - x is 0 for a finite x and NaN otherwise
+                fin += (sx - sx) + (sy - sy) + (sz - sz) + (j3 - j3) + (j4 - j4) + (j5 - j5)
+            db[kk] = 0.0 if fin == 0.0 else 1.0
+        if ncase == 1:  # leg by leg
+            o = _CASES
+            g0 = P[o]
+            g1 = P[o + 1]
+            g2 = P[o + 2]
+            h0 = P[o + 3]
+            h1 = P[o + 4]
+            h2 = P[o + 5]
+            for kk in range(n):
+                c0 = Gb[kk] * h0 + Gb[B + kk] * h1 + Gb[2 * B + kk] * h2
+                c1 = Gb[3 * B + kk] * h0 + Gb[4 * B + kk] * h1 + Gb[5 * B + kk] * h2
+                c2 = Gb[6 * B + kk] * h0 + Gb[7 * B + kk] * h1 + Gb[8 * B + kk] * h2
+                f0 = m * g0
+                f1 = m * g1
+                f2 = m * g2
+                m0 = c1 * f2 - c2 * f1
+                m1 = c2 * f0 - c0 * f2
+                m2 = c0 * f1 - c1 * f0
+                for i in range(6):
+                    li = lb[i * B + kk]
+                    ow = 6 * i * B + kk
+                    s0 = Wb[ow]
+                    s1 = Wb[ow + B]
+                    s2 = Wb[ow + 2 * B]
+                    a0 = Gb[(9 + 3 * i) * B + kk]
+                    a1 = Gb[(10 + 3 * i) * B + kk]
+                    a2 = Gb[(11 + 3 * i) * B + kk]
+                    coef = (mb_cb - mr_cr) / li
+                    gs = g0 * s0 + g1 * s1 + g2 * s2
+                    G0 = mr * g0 + coef * (g0 - gs * s0)
+                    G1 = mr * g1 + coef * (g1 - gs * s1)
+                    G2 = mr * g2 + coef * (g2 - gs * s2)
+                    f0 += G0
+                    f1 += G1
+                    f2 += G2
+                    m0 += a1 * G2 - a2 * G1
+                    m1 += a2 * G0 - a0 * G2
+                    m2 += a0 * G1 - a1 * G0
+                y2b[kk] = f0
+                y2b[B + kk] = f1
+                y2b[2 * B + kk] = f2
+                y2b[3 * B + kk] = m0
+                y2b[4 * B + kk] = m1
+                y2b[5 * B + kk] = m2
+        elif ncase > 1:  # A and B once per pose (into the rows of R a_i), then the cases
+            for kk in range(n):
+                A00 = A01 = A02 = A10 = A11 = A12 = A20 = A21 = A22 = 0.0
+                B00 = B01 = B02 = B10 = B11 = B12 = B20 = B21 = B22 = 0.0
+                for i in range(6):
+                    li = lb[i * B + kk]
+                    ow = 6 * i * B + kk
+                    sv0 = Wb[ow]
+                    sv1 = Wb[ow + B]
+                    sv2 = Wb[ow + 2 * B]
+                    a0 = Gb[(9 + 3 * i) * B + kk]
+                    a1 = Gb[(10 + 3 * i) * B + kk]
+                    a2 = Gb[(11 + 3 * i) * B + kk]
+                    coef = (mb_cb - mr_cr) / li
+                    d = mr + coef
+                    # column c of M_i: (m0c, m1c, m2c) = d e_c - coef s_i (s_i)_c
+                    m00 = d - coef * sv0 * sv0
+                    m10 = 0.0 - coef * sv1 * sv0
+                    m20 = 0.0 - coef * sv2 * sv0
+                    m01 = 0.0 - coef * sv0 * sv1
+                    m11 = d - coef * sv1 * sv1
+                    m21 = 0.0 - coef * sv2 * sv1
+                    m02 = 0.0 - coef * sv0 * sv2
+                    m12 = 0.0 - coef * sv1 * sv2
+                    m22 = d - coef * sv2 * sv2
+                    A00 += m00
+                    A10 += m10
+                    A20 += m20
+                    A01 += m01
+                    A11 += m11
+                    A21 += m21
+                    A02 += m02
+                    A12 += m12
+                    A22 += m22
+                    B00 += a1 * m20 - a2 * m10
+                    B10 += a2 * m00 - a0 * m20
+                    B20 += a0 * m10 - a1 * m00
+                    B01 += a1 * m21 - a2 * m11
+                    B11 += a2 * m01 - a0 * m21
+                    B21 += a0 * m11 - a1 * m01
+                    B02 += a1 * m22 - a2 * m12
+                    B12 += a2 * m02 - a0 * m22
+                    B22 += a0 * m12 - a1 * m02
+                Gb[9 * B + kk] = A00
+                Gb[10 * B + kk] = A01
+                Gb[11 * B + kk] = A02
+                Gb[12 * B + kk] = A10
+                Gb[13 * B + kk] = A11
+                Gb[14 * B + kk] = A12
+                Gb[15 * B + kk] = A20
+                Gb[16 * B + kk] = A21
+                Gb[17 * B + kk] = A22
+                Gb[18 * B + kk] = B00
+                Gb[19 * B + kk] = B01
+                Gb[20 * B + kk] = B02
+                Gb[21 * B + kk] = B10
+                Gb[22 * B + kk] = B11
+                Gb[23 * B + kk] = B12
+                Gb[24 * B + kk] = B20
+                Gb[25 * B + kk] = B21
+                Gb[26 * B + kk] = B22
+            for q in range(ncase):
+                o = _CASES + 6 * q
+                g0 = P[o]
+                g1 = P[o + 1]
+                g2 = P[o + 2]
+                h0 = P[o + 3]
+                h1 = P[o + 4]
+                h2 = P[o + 5]
+                y2q = y2b[6 * q * B : (6 * q + 6) * B]
+                for kk in range(n):
+                    c0 = Gb[kk] * h0 + Gb[B + kk] * h1 + Gb[2 * B + kk] * h2
+                    c1 = Gb[3 * B + kk] * h0 + Gb[4 * B + kk] * h1 + Gb[5 * B + kk] * h2
+                    c2 = Gb[6 * B + kk] * h0 + Gb[7 * B + kk] * h1 + Gb[8 * B + kk] * h2
+                    f0 = m * g0
+                    f1 = m * g1
+                    f2 = m * g2
+                    y2q[kk] = f0 + Gb[9 * B + kk] * g0 + Gb[10 * B + kk] * g1 + Gb[11 * B + kk] * g2
+                    y2q[B + kk] = f1 + Gb[12 * B + kk] * g0 + Gb[13 * B + kk] * g1 + Gb[14 * B + kk] * g2
+                    y2q[2 * B + kk] = f2 + Gb[15 * B + kk] * g0 + Gb[16 * B + kk] * g1 + Gb[17 * B + kk] * g2
+                    y2q[3 * B + kk] = c1 * f2 - c2 * f1 + Gb[18 * B + kk] * g0 + Gb[19 * B + kk] * g1 + Gb[20 * B + kk] * g2
+                    y2q[4 * B + kk] = c2 * f0 - c0 * f2 + Gb[21 * B + kk] * g0 + Gb[22 * B + kk] * g1 + Gb[23 * B + kk] * g2
+                    y2q[5 * B + kk] = c0 * f1 - c1 * f0 + Gb[24 * B + kk] * g0 + Gb[25 * B + kk] * g1 + Gb[26 * B + kk] * g2
 
 
 @_leaf
@@ -1248,7 +1387,7 @@ def _w_times(Wb, kk, z0, z1, z2, z3, z4, z5, out):
 @_leaf
 def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floors, cand_worst):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
-    ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`).
+    ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`, :func:`_batch_prepare`).
 
     One-sided (Hestenes) Jacobi: plane rotations from the right, ``Jn V = W``, until every pair
     of columns of ``W`` is orthogonal to ``_JACOBI_TOL`` (checked on the columns themselves);
@@ -1269,7 +1408,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
     (``work[10]``; none: no weight). A matrix with a zero singular value gets ``rho = 0`` and
     infinite forces.
 
-    For a batch that holds leg lengths (:func:`_batch_lengths`), also the least buckling margin
+    For a batch that holds leg lengths (:func:`_batch_put_pose`), also the least buckling margin
     of each matrix over its compressed legs by the design's P_cr table (``P``, ``tab_lo``,
     ``tab_hi``, ``nodes``, ``values`` of :func:`_buckling_table`), with that leg's length and
     force (``work[14]``, ``work[16]``, ``work[17]``). A leg's table value is looked up only where
@@ -1469,13 +1608,14 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         fpush[k] = fp
         fpull[k] = fq
 
+
 @_jit
 def _scalar_work():
-    """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
-    weight wrenches of the load cases (6, 6), body segments (13, 7; a 14th row spare), zero
-    wrenches (6, 6), the pose's leg stiffnesses (6), an unused slot, the P_cr table's scratch,
-    ones (6), the design's P_cr table (nodes, values), the clearance cache and the floors of the
-    P_cr table."""
+    """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), body
+    segments (13, 7; a 14th row spare), the P_cr table's scratch, ones (6), the design's P_cr
+    table (nodes, values), the clearance cache and the floors of the P_cr table; the unused
+    slots keep the others' places (the weight and the stiffnesses are formed in the batch:
+    :func:`_batch_prepare`)."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -1485,10 +1625,10 @@ def _scalar_work():
         np.empty((6, 6)),
         np.empty((6, 6)),
         np.empty((3, 3)),
-        np.empty((9, 6)),
+        np.empty(0),  # (unused)
         np.empty((14, 7)),
-        np.zeros((6, 6)),
-        np.empty(6),  # leg stiffnesses of the pose
+        np.empty(0),  # (unused)
+        np.empty(0),  # (unused)
         np.empty(_NCHEB),  # scratch of :func:`_buckling_table`
         np.ones(6),
         np.empty(0),  # (unused)
@@ -1518,7 +1658,7 @@ def _singular_bounds(thr, Jn, M, Inv):
 
 
 @_leaf
-def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
+def _singular_jn(thr, Jn, nvec, M, Inv, batch1):
     """Singularity test of a finite normalised Jacobian ``Jn``: the bounds of
     :func:`_singular_bounds`, and where they straddle the threshold the exact value (one-sided
     Jacobi on a batch of one). Same decision as ``not (rho >= threshold)`` with the exact
@@ -1527,13 +1667,13 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
     d = _singular_bounds(thr, Jn, M, Inv)
     if d >= 0:
         return d == 1
-    return _singular_exact(thr, Jn, nvec, batch1, zero)
+    return _singular_exact(thr, Jn, nvec, batch1)
 
 
 @_leaf
-def _singular_exact(thr, Jn, nvec, batch1, zero):
+def _singular_exact(thr, Jn, nvec, batch1):
     """``not (rho >= thr)`` with the exact ratio of ``Jn`` (one-sided Jacobi on a batch of one)."""
-    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 0, _ONES6)
+    _batch_put(batch1[0], batch1[1], batch1[10], batch1[11], 0, Jn, nvec, _ONES6)
     _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return not (batch1[4][0] >= thr)
 
@@ -1555,7 +1695,7 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     if not _normalised_jacobian(P, V, RA, length, Jn):
         return (_SINGULAR, 0) if not (0.0 >= P[_THR]) else (-1, 0)
     d = _singular_bounds(P[_THR], Jn, sw[5], sw[6])
-    if d == 1 or (d < 0 and _singular_exact(P[_THR], Jn, nvec, batch1, sw[10])):
+    if d == 1 or (d < 0 and _singular_exact(P[_THR], Jn, nvec, batch1)):
         return _SINGULAR, 0
     return -1, 0
 
@@ -1597,29 +1737,6 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 
 
 @_inline
-def _leg_stiffnesses(P, length, legk):
-    """The legs' axial stiffnesses (N/mm) at a pose, into ``legk``."""
-    if P[_HYD] > 0.0:
-        for i in range(6):
-            legk[i] = _leg_k(P, length[i])
-    else:
-        ea = P[_EA]
-        for i in range(6):
-            legk[i] = ea / length[i]
-
-
-@_inline
-def _lsi_of(V, length, nvec, legk):
-    """LSI (kN/um) from the legs' stiffnesses ``legk`` of the pose: the same operations as
-    :func:`_lsi`, which computes them itself."""
-    total = 0.0
-    for i in range(6):
-        c = (V[i, 0] * nvec[0] + V[i, 1] * nvec[1] + V[i, 2] * nvec[2]) / length[i]
-        total += legk[i] * c * c
-    return total / _N_PER_MM_PER_KN_PER_UM
-
-
-@_inline
 def _candidate_worst(cand):
     """The largest margin the buckling candidates keep (inf while a row is unused)."""
     w = cand[0, 0]
@@ -1655,13 +1772,11 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     ``dw`` are scratch (:func:`_scalar_work`, :func:`_batch_alloc`, :func:`_design_work` for at
     least the design's scan rings)."""
     nphi = cphi.size
-    V, RA, length, nvec, Jn, M, Inv, Rm, wg, seg, zero = (
-        sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[8], sw[9], sw[10]
-    )
-    legk, nodes, values, floors = sw[11], sw[15], sw[16], sw[18]
+    V, RA, length, nvec, Jn, M, Inv, Rm, seg = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[9]
+    nodes, values, floors = sw[15], sw[16], sw[18]
     cache = sw[17]
     cache[_CACHE_VALID] = 0.0
-    bW, by, by2, bflags, blegk, blens = batch[0], batch[1], batch[6], batch[10], batch[11], batch[15]
+    bW, by, bflags, bG, blens, bdead = batch[0], batch[1], batch[10], batch[12], batch[15], batch[18]
     comp_b = batch[13]
     marg_b = batch[14]
     marg_lb = batch[16]
@@ -1695,6 +1810,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     K = _scan_length(psi_max, step)
     t_lo, t_hi = _buckling_table(P, nodes, values, sw[12])
     _table_floors(P, t_lo, t_hi, nodes, values, floors)
+    buck = t_hi > t_lo  # the batches hold the legs' critical loads
     cand = dw[0]  # buckling candidates of the GLI pose set
     for k in range(_NCAND):
         for q in range(3):
@@ -1756,31 +1872,31 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 any_bad = True
                 continue
             clear_run = min(clear_run, cl)
-            if _normalised_jacobian(P, V, RA, length, Jn):
-                if ncase > 0:
-                    _gravity(P, Jn, RA, length, Rm, wg)
-                _leg_stiffnesses(P, length, legk)
-                _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, ncase, legk)
-                if t_hi > t_lo:
-                    _batch_lengths(bflags, blens, nb, length)
-                slot[nb] = j
-                slot_lsi[nb] = _lsi_of(V, length, nvec, legk)
-                slot_clear[nb] = cl
-                nb += 1
-            elif not (0.0 >= thr):
-                ray_code[j] = _SINGULAR
-                ray_leg[j] = 0
+            _batch_put_pose(bW, by, blens, bG, bflags, nb, V, RA, length, nvec, Rm, ncase, buck)
+            slot[nb] = j
+            slot_clear[nb] = cl
+            nb += 1
+        # the ring's Jacobians, stiffnesses, LSI and weights, in passes over the batch
+        _batch_prepare(batch, nb, P, slot_lsi)
+        for m in range(nb):
+            if bdead[m] != 0.0 and not (0.0 >= thr):  # an entry of Jn is not finite
+                ray_code[slot[m]] = _SINGULAR
+                ray_leg[slot[m]] = 0
                 any_bad = True
         if any_bad:
             # the last ring scanned: only the decisions are needed, from the cheap bounds
             for m in range(nb):
+                if bdead[m] != 0.0:
+                    continue
                 _batch_get(batch, m, Jn, nvec)  # y is still (n, 0): the batch was not rotated
-                if _singular_jn(thr, Jn, nvec, M, Inv, batch1, zero):
+                if _singular_jn(thr, Jn, nvec, M, Inv, batch1):
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0
             nb = 0
         _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, nodes, values, floors, _candidate_worst(cand))
         for m in range(nb):
+            if bdead[m] != 0.0:
+                continue
             j = slot[m]
             if not (rho_b[m] >= thr):
                 ray_code[j] = _SINGULAR
@@ -1797,7 +1913,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 ring_comp[kr] = max(ring_comp[kr], comp_b[m] + series)
         if not any_bad:  # every pose of the ring is in the GLI pose set
             for m in range(nb):
-                if marg_b[m] < math.inf:
+                if bdead[m] == 0.0 and marg_b[m] < math.inf:
                     _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m])
         if kr == 0 and any_bad:
             for j in range(1, nphi):
@@ -1906,15 +2022,11 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         lsi_min = min(lsi_min, _lsi(P, V, length, nvec))
         cl, kp = _clearance(P, b, V, length, nvec, Rm, clear_min, seg, cache)
         clear_min = min(clear_min, cl)
-        if _normalised_jacobian(P, V, RA, length, Jn):
-            if ncase > 0:
-                _gravity(P, Jn, RA, length, Rm, wg)
-            _leg_stiffnesses(P, length, legk)
-            _batch_put(bW, by, by2, bflags, blegk, nb, Jn, nvec, wg, ncase, legk)
-            if t_hi > t_lo:
-                _batch_lengths(bflags, blens, nb, length)
-            nb += 1
-        else:
+        _batch_put_pose(bW, by, blens, bG, bflags, nb, V, RA, length, nvec, Rm, ncase, buck)
+        nb += 1
+    _batch_prepare(batch, nb, P, slot_lsi)
+    for m in range(nb):
+        if bdead[m] != 0.0:  # an entry of Jn is not finite
             fmax_set = math.inf
             abs_set = math.inf
             push_set = math.inf
@@ -1924,6 +2036,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             _push_candidate(cand, 0.0, 0.0, math.inf)  # a singular pose: no margin
     _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, nodes, values, floors, _candidate_worst(cand))
     for m in range(nb):
+        if bdead[m] != 0.0:
+            continue
         fmax_set = max(fmax_set, fmax_b[m])
         abs_set = max(abs_set, fabs_b[m])
         push_set = max(push_set, fpush_b[m])
@@ -2040,7 +2154,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
     cannot be inverted) and NaN elsewhere.
     """
     sw = _scalar_work()
-    V, RA, length, nvec, Jn, zero = sw[0], sw[1], sw[2], sw[3], sw[4], sw[10]
+    V, RA, length, nvec, Jn = sw[0], sw[1], sw[2], sw[3], sw[4]
     batch1 = _batch_alloc(1)
     for i in range(A.shape[0]):
         sw[17][_CACHE_VALID] = 0.0
@@ -2053,7 +2167,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
             if c < 0 or c == _SINGULAR:
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
-                    _batch_put(batch1[0], batch1[1], batch1[6], batch1[10], batch1[11], 0, Jn, nvec, zero, 0, sw[13])
+                    _batch_put(batch1[0], batch1[1], batch1[10], batch1[11], 0, Jn, nvec, sw[13])
                     _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
@@ -2067,10 +2181,9 @@ def inverse_condition_batch(Jn):
     n = Jn.shape[0]
     work = _batch_alloc(max(n, 1))
     nvec = np.zeros(3)
-    zero = np.zeros((6, 6))
     ones = np.ones(6)
     for k in range(n):
-        _batch_put(work[0], work[1], work[6], work[10], work[11], k, Jn[k], nvec, zero, 0, ones)
+        _batch_put(work[0], work[1], work[10], work[11], k, Jn[k], nvec, ones)
     _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
     return work[4][:n].copy()
 
