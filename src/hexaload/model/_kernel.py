@@ -1384,6 +1384,24 @@ def _w_times(Wb, kk, z0, z1, z2, z3, z4, z5, out):
         out[i * _BLOCK + kk] = t
 
 
+@_inline
+def _leg_extremes(a, g_lo, g_hi, push, pull):
+    """A leg's largest and least force ``a - g_u`` over the senses (``a = f F_n`` with ``push``,
+    ``-f F_n`` with ``pull``) and the load cases u, from its least and largest weight force
+    ``g_lo``, ``g_hi``: the force is largest at the least g_u and least at the largest
+    (rounding is monotone, so these are the largest and least of the rounded forces
+    themselves)."""
+    hi = -math.inf
+    lo = math.inf
+    if push:
+        hi = max(hi, a - g_lo)
+        lo = min(lo, a - g_hi)
+    if pull:
+        hi = max(hi, -a - g_lo)
+        lo = min(lo, -a - g_hi)
+    return hi, lo
+
+
 @_leaf
 def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floors, cand_worst):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
@@ -1543,70 +1561,80 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
             z4 = yb[4 * B + kk] / nrmb[4 * B + kk]
             z5 = yb[5 * B + kk] / nrmb[5 * B + kk]
             _w_times(Wb, kk, z0, z1, z2_, z3, z4, z5, yb)
+    # rho and the forces' extremes, in a pass over each block's lanes (vectorised; a matrix with
+    # a zero singular value gets infinite forces); the sense is the same for every lane
+    push = sense != 1.0
+    pull = sense != 0.0
+    for blk in range(nblk):
+        yb = y[blk * 6 * B : (blk + 1) * 6 * B]
+        nrmb = nrm[blk * 6 * B : (blk + 1) * 6 * B]
+        z2b = z2[blk * 12 * B : (blk + 1) * 12 * B]
+        kb = legk[blk * 6 * B : (blk + 1) * 6 * B]
+        rhob = rho[blk * B : (blk + 1) * B]
+        fmaxb = fmax[blk * B : (blk + 1) * B]
+        fabsb = fabs[blk * B : (blk + 1) * B]
+        fpushb = fpush[blk * B : (blk + 1) * B]
+        fpullb = fpull[blk * B : (blk + 1) * B]
+        compb = comp[blk * B : (blk + 1) * B]
+        margb = marg[blk * B : (blk + 1) * B]
+        n = min(B, nb - blk * B)
+        for kk in range(n):
+            smax = 0.0
+            smin = math.inf
+            for j in range(6):
+                smax = max(smax, nrmb[j * B + kk])
+                smin = min(smin, nrmb[j * B + kk])
+            rhob[kk] = math.sqrt(smin / smax) if smax > 0.0 else 0.0
+            fn = 0.0
+            fa = 0.0
+            fp = 0.0
+            fq = 0.0
+            cn = 0.0
+            for i in range(6):
+                fi = yb[i * B + kk]
+                fn = max(fn, abs(fi))
+                cn += fi * fi / kb[i * B + kk]
+                hi, lo = _leg_extremes(f * fi, z2b[i * B + kk], z2b[(6 + i) * B + kk], push, pull)
+                fp = max(fp, hi)
+                fq = max(fq, -lo)
+                fa = max(fa, max(hi, -lo))
+            ok = smin > 0.0
+            fmaxb[kk] = fn if ok else math.inf
+            fabsb[kk] = fa if ok else math.inf
+            fpushb[kk] = fp if ok else math.inf
+            fpullb[kk] = fq if ok else math.inf
+            compb[kk] = cn if ok else math.inf
+            margb[kk] = math.inf
+    if not buck:
+        return
+    # The least buckling margin of each matrix over its compressed legs (matrix by matrix: the
+    # table's look-ups are few and branchy). A leg's least margin is P_cr / fc; its P_cr (the
+    # table) is needed only where the table's floor could put it below the matrix's least so far
+    # and below the candidates'.
     for k in range(nb):
         og = _at(k, 12, 0)
         oy = _at(k, 6, 0)
-        smax = 0.0
         smin = math.inf
         for j in range(6):
-            smax = max(smax, nrm[oy + j * B])
             smin = min(smin, nrm[oy + j * B])
-        rho[k] = math.sqrt(smin / smax) if smax > 0.0 else 0.0
         if not (smin > 0.0):
-            fmax[k] = math.inf
-            fabs[k] = math.inf
-            fpush[k] = math.inf
-            fpull[k] = math.inf
-            comp[k] = math.inf
-            marg[k] = math.inf
             continue
-        fn = 0.0
-        fa = 0.0
-        fp = 0.0
-        fq = 0.0
-        cn = 0.0
         mg = math.inf
         mg_l = 0.0
         mg_f = 0.0
         for i in range(6):
-            fi = y[oy + i * B]
-            fn = max(fn, abs(fi))
-            cn += fi * fi / legk[oy + i * B]
-            # The leg's force a - g_u of sense s (a = f F_n or -f F_n) and load case u is largest
-            # at the least g_u and least at the largest (rounding is monotone, so these are the
-            # largest and least of the rounded forces themselves)
-            a = f * fi
-            g_lo = z2[og + i * B]
-            g_hi = z2[og + (6 + i) * B]
-            hi = -math.inf
-            lo = math.inf
-            if sense != 1.0:
-                hi = max(hi, a - g_lo)
-                lo = min(lo, a - g_hi)
-            if sense != 0.0:
-                hi = max(hi, -a - g_lo)
-                lo = min(lo, -a - g_hi)
-            fp = max(fp, hi)
-            fq = max(fq, -lo)
-            fa = max(fa, max(hi, -lo))
+            hi, lo = _leg_extremes(f * y[oy + i * B], z2[og + i * B], z2[og + (6 + i) * B], push, pull)
             fc = max(hi, 0.0)  # the leg's largest compression over the load cases and senses
-            # the leg's least margin is P_cr / fc; its P_cr (the table) is needed only where the
-            # table's floor could put it below the matrix's least so far and below the candidates'
             li = lens[oy + i * B]
-            if buck and fc > 0.0 and _floor_at(li, tab_lo, tab_hi, floors) / fc < min(mg, cand_worst):
+            if fc > 0.0 and _floor_at(li, tab_lo, tab_hi, floors) / fc < min(mg, cand_worst):
                 m_ = _critical_at(P, li, tab_lo, tab_hi, nodes, values) / fc
                 if m_ < mg:
                     mg = m_
                     mg_l = li
                     mg_f = fc
-        comp[k] = cn
         marg[k] = mg
         marg_l[k] = mg_l
         marg_f[k] = mg_f
-        fmax[k] = fn
-        fabs[k] = fa
-        fpush[k] = fp
-        fpull[k] = fq
 
 
 @_jit
