@@ -1010,41 +1010,19 @@ def _batch_put_pose(W, y, lens, G, flags, k, V, RA, length, nvec, Rm, ncase, buc
 
 
 @_leaf
-def _batch_prepare(work, nb, P, lsi_out):
-    """The first ``nb`` slots' Jacobians ``Jn`` (in place of the legs' vectors), legs'
-    stiffnesses, LSI (kN/um, into ``lsi_out[k]``) and the weight wrenches of the load cases
-    (SPEC §11.2, into ``y2``: N, N mm about P) of the poses put by :func:`_batch_put_pose`, in
-    passes over each block's lanes, which the compiler vectorises; per slot the operations of
-    :func:`_normalised_jacobian`, :func:`_leg_k` and :func:`_lsi` (LSI from the stiffnesses).
-    ``work[18][k]`` is set to 1 where an entry of a slot's Jn is not finite (its other results
-    are then meaningless), else 0. The rig's scalars are read into locals first, and each pass
-    touches few arrays: the vectoriser gives up on a loop that needs too many run-time alias
-    checks.
-
-    The weight: case k has gravity and centre of mass ``P[_CASES + 6 k : _CASES + 6 k + 6]``
-    (the first case is the rig's own); the legs' directions ``s_i = v_i / l_i`` are read from
-    Jn's first columns (the same quotients). The legs' weights are linear in g:
-    ``sum_i G_i = A g`` and ``sum_i (R a_i) x G_i = B g`` with ``A = sum_i M_i``,
-    ``B = sum_i [R a_i]_x M_i`` and ``M_i = m_r I + coef_i (I - s_i s_i^T)``; with several load
-    cases A and B are formed once per pose, with one case the legs' weights are summed leg by
-    leg (fewer operations)."""
+def _batch_lsi(work, nb, P, lsi_out):
+    """The legs' stiffnesses (``work[11]``) of the first ``nb`` slots put by
+    :func:`_batch_put_pose` and their LSI (kN/um, into ``lsi_out[k]``), in passes over each
+    block's lanes (vectorised); per slot the operations of :func:`_lsi`. The slots' legs'
+    vectors must still be in ``work[0]`` (before :func:`_batch_prepare` forms Jn there)."""
     W = work[0]
     y = work[1]
-    y2 = work[6]
-    ncase = work[10][0]
     legk = work[11]
-    G = work[12]
     lens = work[15]
-    dead = work[18]
     B = _BLOCK
-    r = P[_R]
     hyd = P[_HYD] > 0.0
     ea = P[_EA]
-    m = P[_M]
-    mb_cb = P[_MB] * P[_CB]
-    mr = P[_MR]
-    mr_cr = mr * P[_CR]
-    # the hydraulic leg (:func:`_leg_k`)
+    # the hydraulic leg (:func:`_leg_k`), its scalars read into locals first
     c_ = P[_C]
     E = P[_E]
     l0 = P[_L0]
@@ -1057,14 +1035,10 @@ def _batch_prepare(work, nb, P, lsi_out):
     ear = E * P[_AR]
     cj = P[_CJ]
     for blk in range((nb + B - 1) // B):
-        # a block's views: indices from 0 that the compiler sees are not negative
         Wb = W[blk * 36 * B : (blk + 1) * 36 * B]
         yb = y[blk * 6 * B : (blk + 1) * 6 * B]
-        y2b = y2[blk * 36 * B : (blk + 1) * 36 * B]
         kb = legk[blk * 6 * B : (blk + 1) * 6 * B]
-        Gb = G[blk * 27 * B : (blk + 1) * 27 * B]
         lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
-        db = dead[blk * B : (blk + 1) * B]
         lsib = lsi_out[blk * B : blk * B + B]
         n = min(B, nb - blk * B)
         if hyd:
@@ -1089,6 +1063,48 @@ def _batch_prepare(work, nb, P, lsi_out):
                 c = (Wb[o] * n0 + Wb[o + B] * n1 + Wb[o + 2 * B] * n2) / lb[i * B + kk]
                 total += kb[i * B + kk] * c * c
             lsib[kk] = total / _N_PER_MM_PER_KN_PER_UM
+
+
+@_leaf
+def _batch_prepare(work, nb, P, lsi_out):
+    """The first ``nb`` slots' Jacobians ``Jn`` (in place of the legs' vectors), legs'
+    stiffnesses, LSI (kN/um, into ``lsi_out[k]``) and the weight wrenches of the load cases
+    (SPEC §11.2, into ``y2``: N, N mm about P) of the poses put by :func:`_batch_put_pose`, in
+    passes over each block's lanes, which the compiler vectorises; per slot the operations of
+    :func:`_normalised_jacobian`, :func:`_leg_k` and :func:`_lsi` (LSI from the stiffnesses).
+    ``work[18][k]`` is set to 1 where an entry of a slot's Jn is not finite (its other results
+    are then meaningless), else 0. The rig's scalars are read into locals first, and each pass
+    touches few arrays: the vectoriser gives up on a loop that needs too many run-time alias
+    checks.
+
+    The weight: case k has gravity and centre of mass ``P[_CASES + 6 k : _CASES + 6 k + 6]``
+    (the first case is the rig's own); the legs' directions ``s_i = v_i / l_i`` are read from
+    Jn's first columns (the same quotients). The legs' weights are linear in g:
+    ``sum_i G_i = A g`` and ``sum_i (R a_i) x G_i = B g`` with ``A = sum_i M_i``,
+    ``B = sum_i [R a_i]_x M_i`` and ``M_i = m_r I + coef_i (I - s_i s_i^T)``; with several load
+    cases A and B are formed once per pose, with one case the legs' weights are summed leg by
+    leg (fewer operations)."""
+    W = work[0]
+    y2 = work[6]
+    ncase = work[10][0]
+    G = work[12]
+    lens = work[15]
+    dead = work[18]
+    B = _BLOCK
+    r = P[_R]
+    m = P[_M]
+    mb_cb = P[_MB] * P[_CB]
+    mr = P[_MR]
+    mr_cr = mr * P[_CR]
+    _batch_lsi(work, nb, P, lsi_out)
+    for blk in range((nb + B - 1) // B):
+        # a block's views: indices from 0 that the compiler sees are not negative
+        Wb = W[blk * 36 * B : (blk + 1) * 36 * B]
+        y2b = y2[blk * 36 * B : (blk + 1) * 36 * B]
+        Gb = G[blk * 27 * B : (blk + 1) * 27 * B]
+        lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
+        db = dead[blk * B : (blk + 1) * B]
+        n = min(B, nb - blk * B)
         for kk in range(n):
             fin = 0.0
             for i in range(6):
@@ -2018,7 +2034,10 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         s = math.sin(psi)
         for j in range(nphi):
             _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
-            gsi += _lsi(P, V, length, nvec) * (gw[g] * wphi[j] / 2.0)
+            _batch_put_pose(bW, by, blens, bG, bflags, j, V, RA, length, nvec, Rm, 0, False)
+        _batch_lsi(batch, nphi, P, slot_lsi)  # the ring's LSI, vectorised
+        for j in range(nphi):
+            gsi += slot_lsi[j] * (gw[g] * wphi[j] / 2.0)
     outf[1] = gsi
 
     # ---- the GLI pose set: the scan rings inside the cap (the pole included) and the boundary
