@@ -567,6 +567,64 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     return d
 
 
+_LANES = 32  # lanes of the axis pairs' segment distances of one pose (>= 21)
+
+
+@_leaf
+def _segment_distances(S, n):
+    """Distances of ``n`` <= ``_LANES`` segment pairs at once: lane ``k`` of rows 0-2, 3-5, 6-8
+    and 9-11 of the flat scratch ``S`` (row ``r`` at ``r * _LANES``) holds a, u, b, v of
+    :func:`_segment_distance`, and row 12 gets the distance. One pass over the lanes with
+    :func:`_segment_distance`'s operations and both of its ways (the starts as closest points,
+    or the clamped steps) selected lane by lane, which the compiler vectorises; the nearly
+    parallel pairs (flagged in row 13) are computed again by :func:`_segment_distance` itself.
+    The distances are those of :func:`_segment_distance`, bit for bit."""
+    L = _LANES
+    Sb = S[: 15 * L]
+    n = min(n, L)
+    for kk in range(n):
+        a0 = Sb[kk]
+        a1 = Sb[L + kk]
+        a2 = Sb[2 * L + kk]
+        u0 = Sb[3 * L + kk]
+        u1 = Sb[4 * L + kk]
+        u2 = Sb[5 * L + kk]
+        b0 = Sb[6 * L + kk]
+        b1 = Sb[7 * L + kk]
+        b2 = Sb[8 * L + kk]
+        v0 = Sb[9 * L + kk]
+        v1 = Sb[10 * L + kk]
+        v2 = Sb[11 * L + kk]
+        r0 = a0 - b0
+        r1 = a1 - b1
+        r2 = a2 - b2
+        A = u0 * u0 + u1 * u1 + u2 * u2
+        E = v0 * v0 + v1 * v1 + v2 * v2
+        B = u0 * v0 + u1 * v1 + u2 * v2
+        Cc = u0 * r0 + u1 * r1 + u2 * r2
+        F = v0 * r0 + v1 * r1 + v2 * r2
+        denom = A * E - B * B
+        near = denom < _NEAR_PARALLEL * A * E
+        starts = (Cc >= 0.0) & (F <= 0.0) & (not near)
+        d_starts = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+        s_ = min(max((B * F - Cc * E) / denom, 0.0), 1.0) if denom > 0.0 else 0.0
+        t = min(max((B * s_ + F) / E, 0.0), 1.0)
+        s_ = min(max((B * t - Cc) / A, 0.0), 1.0)
+        t = min(max((B * s_ + F) / E, 0.0), 1.0)
+        d0 = r0 + s_ * u0 - t * v0
+        d1 = r1 + s_ * u1 - t * v1
+        d2 = r2 + s_ * u2 - t * v2
+        d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        Sb[12 * L + kk] = d_starts if starts else d
+        Sb[13 * L + kk] = 1.0 if near else 0.0
+    for kk in range(n):
+        if Sb[13 * L + kk] != 0.0:
+            Sb[12 * L + kk] = _segment_distance(
+                Sb[kk], Sb[L + kk], Sb[2 * L + kk], Sb[3 * L + kk], Sb[4 * L + kk], Sb[5 * L + kk],
+                Sb[6 * L + kk], Sb[7 * L + kk], Sb[8 * L + kk], Sb[9 * L + kk], Sb[10 * L + kk], Sb[11 * L + kk],
+            )
+
+
 #: Layout of the clearance cache (per design): for each of the 72 body pairs its segment distance
 #: when last computed, the drift sum of its two bodies then and the drift sum at which it must be
 #: looked at again; the same for the 21 axis pairs (15 leg pairs, 6 legs with the loading rod);
@@ -630,7 +688,7 @@ def _body_segment(P, b, V, length, nvec, x, out):
 
 
 @_leaf
-def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, cache):
+def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, lanes, cache):
     """Smallest clearance (mm) of the 72 body pairs at the pose whose legs are in ``V`` (and
     rotation in ``Rm``) and the pair (0..71) where it occurs, in the pair order of
     :mod:`hexaload.model.bodies`.
@@ -643,7 +701,8 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, cache):
     before they have grown by ``e`` (its trigger). Successive poses of a ring differ by a degree
     of azimuth, so at most poses only the pairs near the smallest clearance are computed again.
     The triggers hold while the cutoff does not grow (the callers' cutoffs are running minima; a
-    larger one looks at every pair again). ``seg`` is scratch (2, 7) for the two segments of a
+    larger one looks at every pair again). ``lanes`` is scratch of :func:`_segment_distances`,
+    ``seg`` scratch (2, 7) for the two segments of a
     pair. Reset the cache (``cache[_CACHE_VALID] = 0``) at each design.
 
     A pose step's bound is the same for the six legs, from two numbers of the whole pose: every
@@ -738,35 +797,53 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, cache):
     radius = (P[_RB], P[_RR])
     reach_legs = 2.0 * rmax
     reach_load = rmax + P[_RL]
+    # the axis pairs to look at: gathered against the cutoff, computed at once (a superset of
+    # those below min(best, cutoff): a pair's distance less its reach is at least its bound, so
+    # the extra ones change neither the least distance nor the groups of bodies looked at)
+    L = _LANES
+    ng = 0
     for g in range(21):
-        i = _GROUP_I[g]
         j = _GROUP_J[g]
-        if j < 6:
-            drift = drift_legs
-            reach = reach_legs
-        else:
-            drift = drift_load
-            reach = reach_load
+        drift = drift_legs if j < 6 else drift_load
+        reach = reach_legs if j < 6 else reach_load
         if drift < cache[_CACHE_AXTRIG + g]:
             continue
-        thr = min(best, cutoff)
         bound = cache[_CACHE_AXD + g] - (drift - cache[_CACHE_AXT + g]) - reach
-        if bound >= thr:
+        if bound >= cutoff:
             continue
+        i = _GROUP_I[g]
         # the leg's hull B_i -> B_i + max(1, c / l_i) V_i holds both its bodies (the barrel passes
         # A_i only at a leg shorter than the barrel, never at a feasible pose)
         hi = max(1.0, c / length[i])
         for q in range(3):
-            s1[q] = b[i, q]
-            s1[3 + q] = hi * V[i, q]
+            lanes[q * L + ng] = b[i, q]
+            lanes[(3 + q) * L + ng] = hi * V[i, q]
         if j < 6:
             hj = max(1.0, c / length[j])
             for q in range(3):
-                s2[q] = b[j, q]
-                s2[3 + q] = hj * V[j, q]
+                lanes[(6 + q) * L + ng] = b[j, q]
+                lanes[(9 + q) * L + ng] = hj * V[j, q]
         else:
             _body_segment(P, b, V, length, nvec, 12, s2)
-        d = _segment_distance(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5])
+            for q in range(6):
+                lanes[(6 + q) * L + ng] = s2[q]
+        lanes[14 * L + ng] = g
+        ng += 1
+    # whole vectors only (the compiler's loop takes 4 lanes at a time and leaves the rest to
+    # scalar code): copies of the first pair, not looked at
+    npad = ng
+    while npad % 4 != 0:
+        for r in range(12):
+            lanes[r * L + npad] = lanes[r * L]
+        npad += 1
+    _segment_distances(lanes, npad)
+    for m in range(ng):
+        g = int(lanes[14 * L + m])
+        d = lanes[12 * L + m]
+        j = _GROUP_J[g]
+        drift = drift_legs if j < 6 else drift_load
+        reach = reach_legs if j < 6 else reach_load
+        thr = min(best, cutoff)
         cache[_CACHE_AXD + g] = d
         cache[_CACHE_AXT + g] = drift
         cache[_CACHE_AXTRIG + g] = drift + (d - reach - cutoff)
@@ -801,12 +878,12 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, cache):
 
 
 @_leaf
-def _interferes(P, b, V, length, nvec, Rm, seg, cache):
+def _interferes(P, b, V, length, nvec, Rm, seg, lanes, cache):
     """Interference test of a pose (SPEC §11.1): ``(True, pair)`` when a clearance is below
     ``leg_clearance`` on a rig with a body; ``(False, -1)`` otherwise."""
     if not (P[_BODY] > 0.0):
         return False, -1
-    cl, kp = _clearance(P, b, V, length, nvec, Rm, P[_CLEAR], seg, cache)
+    cl, kp = _clearance(P, b, V, length, nvec, Rm, P[_CLEAR], seg, lanes, cache)
     if not (cl >= P[_CLEAR]):
         return True, kp
     return False, -1
@@ -1669,7 +1746,7 @@ def _scalar_work():
         np.empty((6, 6)),
         np.empty((6, 6)),
         np.empty((3, 3)),
-        np.empty(0),  # (unused)
+        np.empty(15 * _LANES),  # the axis pairs' lanes of :func:`_segment_distances`
         np.empty((14, 7)),
         np.empty(0),  # (unused)
         np.empty(0),  # (unused)
@@ -1731,7 +1808,7 @@ def _code(c, s, C, S, a, b, P, sw, batch1):
     code, leg = _cheap(P, V, length, nvec)
     if code >= 0:
         return code, leg
-    hit, kp = _interferes(P, b, V, length, nvec, Rm, sw[9], sw[17])
+    hit, kp = _interferes(P, b, V, length, nvec, Rm, sw[9], sw[8], sw[17])
     if hit:
         return _INTERF, kp + 1
     # singularity (the cheap tests passed); the exact ratio only where the bounds straddle
@@ -1816,7 +1893,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     ``dw`` are scratch (:func:`_scalar_work`, :func:`_batch_alloc`, :func:`_design_work` for at
     least the design's scan rings)."""
     nphi = cphi.size
-    V, RA, length, nvec, Jn, M, Inv, Rm, seg = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[9]
+    V, RA, length, nvec, Jn, M, Inv, Rm, seg, lanes = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[9], sw[8]
     nodes, values, floors = sw[15], sw[16], sw[18]
     cache = sw[17]
     cache[_CACHE_VALID] = 0.0
@@ -1909,7 +1986,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                 continue
             # exact below the smallest clearance so far (the index) and below leg_clearance
             # (the feasibility of a rig with a body)
-            cl, kp = _clearance(P, b, V, length, nvec, Rm, max(clear, clear_run) if body else clear_run, seg, cache)
+            cl, kp = _clearance(P, b, V, length, nvec, Rm, max(clear, clear_run) if body else clear_run, seg, lanes, cache)
             if body and not (cl >= clear):
                 ray_code[j] = _INTERF
                 ray_leg[j] = kp + 1
@@ -2067,7 +2144,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     for j in range(n_eval):
         _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
         lsi_min = min(lsi_min, _lsi(P, V, length, nvec))
-        cl, kp = _clearance(P, b, V, length, nvec, Rm, clear_min, seg, cache)
+        cl, kp = _clearance(P, b, V, length, nvec, Rm, clear_min, seg, lanes, cache)
         clear_min = min(clear_min, cl)
         _batch_put_pose(bW, by, blens, bG, bflags, nb, V, RA, length, nvec, Rm, ncase, buck)
         nb += 1
@@ -2254,7 +2331,7 @@ def clearance_batch(A, B, P, psi, phi, cutoff, clear, pair):
     designs, as the search computes it: exact below ``cutoff`` (pass inf for every pose); the pair
     is -1 for a rig whose diameters are all 0."""
     sw = _scalar_work()
-    V, RA, length, nvec, Rm, seg = sw[0], sw[1], sw[2], sw[3], sw[7], sw[9]
+    V, RA, length, nvec, Rm, seg, lanes = sw[0], sw[1], sw[2], sw[3], sw[7], sw[9], sw[8]
     for i in range(A.shape[0]):
         sw[17][_CACHE_VALID] = 0.0
         for j in range(psi.shape[1]):
@@ -2262,4 +2339,4 @@ def clearance_batch(A, B, P, psi, phi, cutoff, clear, pair):
                 math.cos(psi[i, j]), math.sin(psi[i, j]), math.cos(phi[i, j]), math.sin(phi[i, j]),
                 A[i], B[i], P[i], V, RA, length, nvec, Rm,
             )
-            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, Rm, cutoff, seg, sw[17])
+            clear[i, j], pair[i, j] = _clearance(P[i], B[i], V, length, nvec, Rm, cutoff, seg, lanes, sw[17])
