@@ -32,17 +32,35 @@ def step_file(tmp_path_factory):
     return out
 
 
+def imported(name: str) -> str:
+    """A part's label as build123d's ``import_step`` reads it back: from build123d 0.14 on a
+    "/" (which separates the levels of a label path there) becomes "_"; the file itself keeps
+    the part's name (:func:`test_step_products_are_the_named_parts`)."""
+    return name.replace("/", "_")
+
+
+def parts_of(shape) -> dict:
+    return {imported(child.label): child for child in shape.children}
+
+
+def test_step_products_are_the_named_parts(step_file):
+    text = step_file.read_text(encoding="ascii")
+    products = re.findall(r"PRODUCT\('([^']*)'", text)
+    assert sorted(products) == sorted([*PART_NAMES, "hexaload-rig"])
+
+
 def test_step_reads_back_with_one_solid_per_named_part(step_file):
     shape = bd.import_step(str(step_file))
-    labels = [child.label for child in shape.children]
-    assert sorted(labels) == sorted(PART_NAMES)
+    labels = [imported(child.label) for child in shape.children]
+    assert sorted(labels) == sorted(imported(n) for n in PART_NAMES)
+    assert len(set(labels)) == len(PART_NAMES)
     assert all(len(child.solids()) == 1 for child in shape.children)
     assert len(shape.solids()) == len(PART_NAMES)
 
 
 def test_step_barrels_and_joints_are_exact(step_file):
     shape = bd.import_step(str(step_file))
-    parts = {child.label: child for child in shape.children}
+    parts = parts_of(shape)
     design = Design.from_name("paper-optimum")
     mech = mechanism(design, RIG)
     p, R = loading_pose(mech, math.radians(PSI), math.radians(PHI))
@@ -51,16 +69,16 @@ def test_step_barrels_and_joints_are_exact(step_file):
     barrel_volume = math.pi / 4 * RIG.barrel_diameter**2 * c
     for i in range(6):
         leg = f"leg{i + 1}"
-        assert parts[f"{leg}/barrel"].volume == pytest.approx(barrel_volume, rel=1e-3)
-        np.testing.assert_allclose(tuple(parts[f"{leg}/u_joint"].center()), mech.base_joints[i], atol=1e-6)
-        np.testing.assert_allclose(tuple(parts[f"{leg}/s_joint"].center()), a[i], atol=1e-6)
+        assert parts[imported(f"{leg}/barrel")].volume == pytest.approx(barrel_volume, rel=1e-3)
+        np.testing.assert_allclose(tuple(parts[imported(f"{leg}/u_joint")].center()), mech.base_joints[i], atol=1e-6)
+        np.testing.assert_allclose(tuple(parts[imported(f"{leg}/s_joint")].center()), a[i], atol=1e-6)
         # the rod runs from the barrel's end to A_i
         s = (a[i] - mech.base_joints[i]) / np.linalg.norm(a[i] - mech.base_joints[i])
         mid = mech.base_joints[i] + c * s
-        np.testing.assert_allclose(tuple(parts[f"{leg}/rod"].center()), 0.5 * (mid + a[i]), atol=1e-6)
+        np.testing.assert_allclose(tuple(parts[imported(f"{leg}/rod")].center()), 0.5 * (mid + a[i]), atol=1e-6)
         rod_volume = math.pi / 4 * RIG.rod_diameter**2 * float(np.linalg.norm(a[i] - mid))
-        assert parts[f"{leg}/rod"].volume == pytest.approx(rod_volume, rel=1e-3)
-    np.testing.assert_allclose(tuple(parts["specimen_joint"].center()), mech.specimen_point, atol=1e-6)
+        assert parts[imported(f"{leg}/rod")].volume == pytest.approx(rod_volume, rel=1e-3)
+    np.testing.assert_allclose(tuple(parts[imported("specimen_joint")].center()), mech.specimen_point, atol=1e-6)
 
 
 def test_step_header_says_units_design_and_sizes(step_file):
