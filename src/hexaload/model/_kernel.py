@@ -1732,11 +1732,11 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
 
 @_jit
 def _scalar_work():
-    """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), body
-    segments (13, 7; a 14th row spare), the P_cr table's scratch, ones (6), the design's P_cr
-    table (nodes, values), the clearance cache and the floors of the P_cr table; the unused
-    slots keep the others' places (the weight and the stiffnesses are formed in the batch:
-    :func:`_batch_prepare`)."""
+    """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
+    lanes of a pose's axis-pair distances, body segments (13, 7; a 14th row spare), the P_cr
+    table's scratch, ones (6), the design's P_cr table (nodes, values), the clearance cache and
+    the floors of the P_cr table; the unused slots keep the others' places (the weight and the
+    stiffnesses are formed in the batch: :func:`_batch_prepare`)."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -1928,7 +1928,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         return
     psi_max = P[_PSIMAX]
     thr = P[_THR]
-    K = _scan_length(psi_max, step)
+    K = min(_scan_length(psi_max, step), dw[2].shape[1])  # (dw holds the batch's longest scan)
     t_lo, t_hi = _buckling_table(P, nodes, values, sw[12])
     _table_floors(P, t_lo, t_hi, nodes, values, floors)
     buck = t_hi > t_lo  # the batches hold the legs' critical loads
