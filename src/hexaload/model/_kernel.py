@@ -348,13 +348,21 @@ def _leg_k(P, li):
     """Axial stiffness of a leg of length ``li`` under the rig's leg model, N/mm (SPEC §11.3)."""
     if not (P[_HYD] > 0.0):
         return P[_EA] / li
-    c = P[_C]
-    E = P[_E]
-    x = li - P[_L0]
-    Ap = P[_AP]
-    Aa = P[_AA]
-    koil = P[_BETA] * (Ap * Ap / (Ap * x + P[_V0]) + Aa * Aa / (Aa * (P[_STROKE] - x) + P[_V0]))
-    return 1.0 / (c / (E * P[_AB]) + (li - c) / (E * P[_AR]) + 1.0 / koil + P[_CJ])
+    return _hydraulic_k(
+        li, P[_C], P[_E] * P[_AB], P[_E] * P[_AR], P[_L0], P[_AP], P[_AA], P[_BETA], P[_V0], P[_STROKE], P[_CJ]
+    )
+
+
+@_inline
+def _hydraulic_k(li, c, eab, ear, l0, Ap, Aa, beta, v0, stroke, cj):
+    """The hydraulic leg's axial stiffness (N/mm) at length ``li``: barrel (``c``, ``E A_b``),
+    rod (``E A_r``), the oil columns of the piston (``Ap``) and annulus (``Aa``) sides over the
+    piston's position ``li - l0`` of ``stroke``, with dead volume ``v0`` each, and the joints'
+    compliance ``cj`` in series (SPEC §11.3); the rig's scalars as arguments, so that a pass
+    over a batch reads them once."""
+    x = li - l0
+    koil = beta * (Ap * Ap / (Ap * x + v0) + Aa * Aa / (Aa * (stroke - x) + v0))
+    return 1.0 / (c / eab + (li - c) / ear + 1.0 / koil + cj)
 
 
 @_inline
@@ -529,6 +537,21 @@ def _point_segment(x0, x1, x2, a0, a1, a2, u0, u1, u2, uu):
     return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
+@_inline
+def _clamped_steps(r0, r1, r2, u0, u1, u2, v0, v1, v2, A, E, B, Cc, F, denom):
+    """The distance at Ericson's closest points of two segments (:func:`_segment_distance`'s
+    terms): the stationary ``s`` clamped, ``t`` for it clamped, ``s`` for that ``t`` clamped,
+    ``t`` once more."""
+    s = min(max((B * F - Cc * E) / denom, 0.0), 1.0) if denom > 0.0 else 0.0
+    t = min(max((B * s + F) / E, 0.0), 1.0)
+    s = min(max((B * t - Cc) / A, 0.0), 1.0)
+    t = min(max((B * s + F) / E, 0.0), 1.0)
+    d0 = r0 + s * u0 - t * v0
+    d1 = r1 + s * u1 - t * v1
+    d2 = r2 + s * u2 - t * v2
+    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+
+
 @_leaf
 def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     """Distance between the segments a + s u and b + t v (s, t in [0, 1]; u, v not zero).
@@ -551,14 +574,7 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
         # both starts are the closest points (each segment leads away from the other's start;
         # the squared distance is convex): the steps below end at s = t = 0 with these bits
         return math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-    s = min(max((B * F - Cc * E) / denom, 0.0), 1.0) if denom > 0.0 else 0.0
-    t = min(max((B * s + F) / E, 0.0), 1.0)
-    s = min(max((B * t - Cc) / A, 0.0), 1.0)
-    t = min(max((B * s + F) / E, 0.0), 1.0)
-    d0 = r0 + s * u0 - t * v0
-    d1 = r1 + s * u1 - t * v1
-    d2 = r2 + s * u2 - t * v2
-    d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    d = _clamped_steps(r0, r1, r2, u0, u1, u2, v0, v1, v2, A, E, B, Cc, F, denom)
     if denom < _NEAR_PARALLEL * A * E:
         d = min(d, _point_segment(a0, a1, a2, b0, b1, b2, v0, v1, v2, E))
         d = min(d, _point_segment(a0 + u0, a1 + u1, a2 + u2, b0, b1, b2, v0, v1, v2, E))
@@ -607,14 +623,7 @@ def _segment_distances(S, n):
         near = denom < _NEAR_PARALLEL * A * E
         starts = (Cc >= 0.0) & (F <= 0.0) & (not near)
         d_starts = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-        s_ = min(max((B * F - Cc * E) / denom, 0.0), 1.0) if denom > 0.0 else 0.0
-        t = min(max((B * s_ + F) / E, 0.0), 1.0)
-        s_ = min(max((B * t - Cc) / A, 0.0), 1.0)
-        t = min(max((B * s_ + F) / E, 0.0), 1.0)
-        d0 = r0 + s_ * u0 - t * v0
-        d1 = r1 + s_ * u1 - t * v1
-        d2 = r2 + s_ * u2 - t * v2
-        d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        d = _clamped_steps(r0, r1, r2, u0, u1, u2, v0, v1, v2, A, E, B, Cc, F, denom)
         Sb[12 * L + kk] = d_starts if starts else d
         Sb[13 * L + kk] = 1.0 if near else 0.0
     for kk in range(n):
@@ -1099,7 +1108,7 @@ def _batch_lsi(work, nb, P, lsi_out):
     B = _BLOCK
     hyd = P[_HYD] > 0.0
     ea = P[_EA]
-    # the hydraulic leg (:func:`_leg_k`), its scalars read into locals first
+    # the hydraulic leg (:func:`_hydraulic_k`), its scalars read into locals first
     c_ = P[_C]
     E = P[_E]
     l0 = P[_L0]
@@ -1121,10 +1130,7 @@ def _batch_lsi(work, nb, P, lsi_out):
         if hyd:
             for i in range(6):
                 for kk in range(n):
-                    li = lb[i * B + kk]
-                    x = li - l0
-                    koil = beta * (Ap * Ap / (Ap * x + v0) + Aa * Aa / (Aa * (stroke - x) + v0))
-                    kb[i * B + kk] = 1.0 / (c_ / eab + (li - c_) / ear + 1.0 / koil + cj)
+                    kb[i * B + kk] = _hydraulic_k(lb[i * B + kk], c_, eab, ear, l0, Ap, Aa, beta, v0, stroke, cj)
         else:
             for i in range(6):
                 for kk in range(n):
@@ -1140,6 +1146,29 @@ def _batch_lsi(work, nb, P, lsi_out):
                 c = (Wb[o] * n0 + Wb[o + B] * n1 + Wb[o + 2 * B] * n2) / lb[i * B + kk]
                 total += kb[i * B + kk] * c * c
             lsib[kk] = total / _N_PER_MM_PER_KN_PER_UM
+
+
+@_inline
+def _lane_leg(Wb, Gb, lb, i, kk):
+    """Leg ``i`` of lane ``kk`` of a block (views of ``work[0]`` once it holds Jn, ``work[12]``,
+    ``work[15]``): its length, direction ``s_i`` (Jn's first columns) and ``R a_i``."""
+    ow = 6 * i * _BLOCK + kk
+    return (
+        lb[i * _BLOCK + kk],
+        Wb[ow], Wb[ow + _BLOCK], Wb[ow + 2 * _BLOCK],
+        Gb[(9 + 3 * i) * _BLOCK + kk], Gb[(10 + 3 * i) * _BLOCK + kk], Gb[(11 + 3 * i) * _BLOCK + kk],
+    )  # fmt: skip
+
+
+@_inline
+def _lane_com(Gb, kk, h0, h1, h2):
+    """``R c`` of lane ``kk`` of a block (R in rows 0-8 of ``work[12]``) for the centre ``c``."""
+    B = _BLOCK
+    return (
+        Gb[kk] * h0 + Gb[B + kk] * h1 + Gb[2 * B + kk] * h2,
+        Gb[3 * B + kk] * h0 + Gb[4 * B + kk] * h1 + Gb[5 * B + kk] * h2,
+        Gb[6 * B + kk] * h0 + Gb[7 * B + kk] * h1 + Gb[8 * B + kk] * h2,
+    )
 
 
 @_leaf
@@ -1214,9 +1243,7 @@ def _batch_prepare(work, nb, P, lsi_out):
             h1 = P[o + 4]
             h2 = P[o + 5]
             for kk in range(n):
-                c0 = Gb[kk] * h0 + Gb[B + kk] * h1 + Gb[2 * B + kk] * h2
-                c1 = Gb[3 * B + kk] * h0 + Gb[4 * B + kk] * h1 + Gb[5 * B + kk] * h2
-                c2 = Gb[6 * B + kk] * h0 + Gb[7 * B + kk] * h1 + Gb[8 * B + kk] * h2
+                c0, c1, c2 = _lane_com(Gb, kk, h0, h1, h2)
                 f0 = m * g0
                 f1 = m * g1
                 f2 = m * g2
@@ -1224,14 +1251,7 @@ def _batch_prepare(work, nb, P, lsi_out):
                 m1 = c2 * f0 - c0 * f2
                 m2 = c0 * f1 - c1 * f0
                 for i in range(6):
-                    li = lb[i * B + kk]
-                    ow = 6 * i * B + kk
-                    s0 = Wb[ow]
-                    s1 = Wb[ow + B]
-                    s2 = Wb[ow + 2 * B]
-                    a0 = Gb[(9 + 3 * i) * B + kk]
-                    a1 = Gb[(10 + 3 * i) * B + kk]
-                    a2 = Gb[(11 + 3 * i) * B + kk]
+                    li, s0, s1, s2, a0, a1, a2 = _lane_leg(Wb, Gb, lb, i, kk)
                     coef = (mb_cb - mr_cr) / li
                     gs = g0 * s0 + g1 * s1 + g2 * s2
                     G0 = mr * g0 + coef * (g0 - gs * s0)
@@ -1254,14 +1274,7 @@ def _batch_prepare(work, nb, P, lsi_out):
                 A00 = A01 = A02 = A10 = A11 = A12 = A20 = A21 = A22 = 0.0
                 B00 = B01 = B02 = B10 = B11 = B12 = B20 = B21 = B22 = 0.0
                 for i in range(6):
-                    li = lb[i * B + kk]
-                    ow = 6 * i * B + kk
-                    sv0 = Wb[ow]
-                    sv1 = Wb[ow + B]
-                    sv2 = Wb[ow + 2 * B]
-                    a0 = Gb[(9 + 3 * i) * B + kk]
-                    a1 = Gb[(10 + 3 * i) * B + kk]
-                    a2 = Gb[(11 + 3 * i) * B + kk]
+                    li, sv0, sv1, sv2, a0, a1, a2 = _lane_leg(Wb, Gb, lb, i, kk)
                     coef = (mb_cb - mr_cr) / li
                     d = mr + coef
                     # column c of M_i: (m0c, m1c, m2c) = d e_c - coef s_i (s_i)_c
@@ -1320,9 +1333,7 @@ def _batch_prepare(work, nb, P, lsi_out):
                 h2 = P[o + 5]
                 y2q = y2b[6 * q * B : (6 * q + 6) * B]
                 for kk in range(n):
-                    c0 = Gb[kk] * h0 + Gb[B + kk] * h1 + Gb[2 * B + kk] * h2
-                    c1 = Gb[3 * B + kk] * h0 + Gb[4 * B + kk] * h1 + Gb[5 * B + kk] * h2
-                    c2 = Gb[6 * B + kk] * h0 + Gb[7 * B + kk] * h1 + Gb[8 * B + kk] * h2
+                    c0, c1, c2 = _lane_com(Gb, kk, h0, h1, h2)
                     f0 = m * g0
                     f1 = m * g1
                     f2 = m * g2
