@@ -96,9 +96,9 @@ _AA = 81
 _SERIES = 82  # loading rod and load cell compliance in series, mm/N
 _EIB = 83  # bending rigidities of barrel and rod, N mm^2 (both > 0: buckling is computed)
 _EIR = 84
-_NCHEB = 16  # Chebyshev nodes of the table that ranks the legs' P_cr (built per design)
+_NCHEB = 16  # Chebyshev nodes of the P_cr table the ranking table is built from (per design)
 _NCAND = 16  # (pose, leg) candidates of the least buckling margin refined by the exact root
-_NFLOOR = 64  # bins of the floors of the P_cr table that spare a leg's look-up
+_NFLOOR = 64  # bins of the ranking table of P_cr (cubics and the floors that spare a leg's look-up)
 _NP = 85
 
 #: Columns of the float output of :func:`indices_batch` beyond the SPEC §5a and §11.1-11.2 ones:
@@ -450,8 +450,9 @@ def _critical_load(EIb, EIr, c, b):
 
 @_leaf
 def _buckling_table(P, nodes, values, q):
-    """The table that ranks the legs' critical loads: the Chebyshev series of ``1 / sqrt(P_cr)``
-    (proportional to an effective length) in ``u = log(l - c)`` over the design's leg-length
+    """The table the legs' critical loads are ranked by (sampled on bins by
+    :func:`_table_bins`): the Chebyshev series of ``1 / sqrt(P_cr)`` (proportional to an
+    effective length) in ``u = log(l - c)`` over the design's leg-length
     interval, from its values at the Chebyshev-Lobatto points (``values`` out: the series'
     coefficients; ``nodes[0:2]`` out: the interval's ends in u). Returns the interval ``(lo, hi)``
     in ``l``, or ``(0, 0)`` when the leg sizes are not set. The interval runs from halfway
@@ -483,9 +484,9 @@ def _buckling_table(P, nodes, values, q):
 
 
 @_leaf
-def _critical_at(P, li, lo, hi, nodes, values):
-    """The table's ``P_cr`` of a leg of length ``li`` (clamped to the table's interval): the
-    Chebyshev series of ``1 / sqrt(P_cr)`` in ``log(l - c)`` summed by Clenshaw's recurrence."""
+def _chebyshev_critical(P, li, lo, hi, nodes, values):
+    """The Chebyshev table's ``P_cr`` of a leg of length ``li`` (clamped to the table's interval):
+    the series of ``1 / sqrt(P_cr)`` in ``log(l - c)`` summed by Clenshaw's recurrence."""
     x = math.log(min(max(li, lo), hi) - P[_C])
     t = (2.0 * x - nodes[0] - nodes[1]) / (nodes[1] - nodes[0])
     b1 = 0.0
@@ -496,6 +497,54 @@ def _critical_at(P, li, lo, hi, nodes, values):
         b1 = b0
     q = values[0] + t * b1 - b2
     return 1.0 / (q * q)
+
+
+@_leaf
+def _table_bins(P, lo, hi, nodes, values, coef, floors):
+    """The P_cr table the legs are ranked by, on ``floors.size`` equal bins of ``[lo, hi]``: in
+    each bin the cubic in ``x`` in [0, 1] through the Chebyshev table's ``1 / sqrt(P_cr)`` at
+    ``x = 0, 1/3, 2/3, 1`` (``coef[4 q : 4 q + 4]``, from the constant term up), and the bin's
+    floor, 0.99 of the table at its long end (``floors``; P_cr falls as the leg lengthens, and
+    the table is within about 2e-3 of the root, so it lies above this in the whole bin). The
+    cubics follow the series to 2e-6 relative, 4e-4 in the first bins with a barrel of 0.98
+    l_min, where P_cr is steepest in l (measured); a look-up is then a few operations instead of
+    a logarithm and a 16-term recurrence."""
+    nb = floors.size
+    for q in range(nb):
+        if not (hi > lo):
+            floors[q] = 0.0
+            for k in range(4):
+                coef[4 * q + k] = 0.0
+            continue
+        y0 = 1.0 / math.sqrt(_chebyshev_critical(P, lo + (hi - lo) * q / nb, lo, hi, nodes, values))
+        y1 = 1.0 / math.sqrt(_chebyshev_critical(P, lo + (hi - lo) * (q + 1.0 / 3.0) / nb, lo, hi, nodes, values))
+        y2 = 1.0 / math.sqrt(_chebyshev_critical(P, lo + (hi - lo) * (q + 2.0 / 3.0) / nb, lo, hi, nodes, values))
+        y3 = 1.0 / math.sqrt(_chebyshev_critical(P, lo + (hi - lo) * (q + 1) / nb, lo, hi, nodes, values))
+        coef[4 * q] = y0
+        coef[4 * q + 1] = 0.5 * (-11.0 * y0 + 18.0 * y1 - 9.0 * y2 + 2.0 * y3)
+        coef[4 * q + 2] = 4.5 * (2.0 * y0 - 5.0 * y1 + 4.0 * y2 - y3)
+        coef[4 * q + 3] = 4.5 * (-y0 + 3.0 * y1 - 3.0 * y2 + y3)
+        floors[q] = 0.99 / (y3 * y3)
+
+
+@_inline
+def _table_bin(li, lo, hi, scale, nb):
+    """The bin ``q`` of the ranking table (:func:`_table_bins`) that holds a leg of length ``li``
+    and its place ``x`` in [0, 1] there (``scale = nb / (hi - lo)``; lengths outside the
+    interval take its end bins, clamped)."""
+    t = (min(max(li, lo), hi) - lo) * scale
+    if not (t > 0.0):  # NaN included
+        return 0, 0.0
+    q = min(int(t), nb - 1)
+    return q, t - q
+
+
+@_inline
+def _critical_at(coef, q, x):
+    """The ranking table's ``P_cr`` at place ``x`` of bin ``q`` (:func:`_table_bin`)."""
+    o = 4 * q
+    v = ((coef[o + 3] * x + coef[o + 2]) * x + coef[o + 1]) * x + coef[o]
+    return 1.0 / (v * v)
 
 
 @_inline
@@ -1013,7 +1062,7 @@ def _batch_alloc(m):
         np.empty(36 * mc),  # W (36 rows), orthogonalised in place
         np.empty(6 * mc),  # y = V^T (n, 0), rotated with the columns (out: the forces F_n)
         np.empty(6 * mc),  # column norms squared
-        np.empty(2 * _BLOCK),  # per-pair scratch of a block: cos, sin
+        np.empty(_BLOCK),  # per-pair scratch of a block: cos (sin, a_p . a_q and (|a_q|^2 - |a_p|^2) / 2 in 20-22)
         np.empty(mc),  # rho out
         np.empty(mc),  # max |F_i| out (unit force along n, no gravity)
         np.empty(36 * mc),  # y2: row 6 q + i = row i of Jn (W_g force, W_g moment / r) of load case q (not rotated;
@@ -1032,6 +1081,11 @@ def _batch_alloc(m):
         np.empty(mc),  # out: and its force
         np.empty(mc),  # 1 where an entry of Jn is not finite (:func:`_batch_prepare`), else 0
         np.empty(12 * mc),  # scratch: each leg's least and largest weight force over the load cases (12 rows)
+        # per-pair scratch of a block: sin, a_p . a_q, (|a_q|^2 - |a_p|^2) / 2 (arrays of their own, as the
+        # cos of 3: the sweeps' loops over the lanes are vectorised only so)
+        np.empty(_BLOCK),
+        np.empty(_BLOCK),
+        np.empty(_BLOCK),
     )
 
 
@@ -1404,9 +1458,12 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
     W = work[0]
     y = work[1]
     nrm = work[2]
-    cs = work[3]
+    cos_ = work[3]
     conv = work[4]
     nblk = (nb + _BLOCK - 1) // _BLOCK
+    sin_ = work[20]
+    gs = work[21]
+    hs = work[22]
     for k in range(nb):
         conv[k] = 0.0
     for sweep in range(max_sweeps + 1):
@@ -1450,17 +1507,20 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                             app += up * up
                             aqq += uq * uq
                             apq += up * uq
-                        g = apq
-                        h = 0.5 * (aqq - app)
+                        gs[kk] = apq
+                        hs[kk] = 0.5 * (aqq - app)
+                    for kk in range(n):
+                        g = gs[kk]
+                        h = hs[kk]
                         ah = abs(h)
                         r = math.sqrt(h * h + g * g)
                         inv = 1.0 / math.sqrt(2.0 * r * (r + ah))
                         zero = g == 0.0
-                        cs[kk] = 1.0 if zero else (r + ah) * inv
-                        cs[_BLOCK + kk] = 0.0 if zero else math.copysign(1.0, h) * g * inv
+                        cos_[kk] = 1.0 if zero else (r + ah) * inv
+                        sin_[kk] = 0.0 if zero else math.copysign(1.0, h) * g * inv
                     for kk in range(n):
-                        c = cs[kk]
-                        sn = cs[_BLOCK + kk]
+                        c = cos_[kk]
+                        sn = sin_[kk]
                         for i in range(6):
                             up = Wb[(6 * i + p) * _BLOCK + kk]
                             uq = Wb[(6 * i + q) * _BLOCK + kk]
@@ -1507,7 +1567,7 @@ def _leg_extremes(a, g_lo, g_hi, push, pull):
 
 
 @_leaf
-def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floors, cand_worst):
+def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef, floors, cand_worst):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
     ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`, :func:`_batch_prepare`).
 
@@ -1531,10 +1591,10 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
     infinite forces.
 
     For a batch that holds leg lengths (:func:`_batch_put_pose`), also the least buckling margin
-    of each matrix over its compressed legs by the design's P_cr table (``P``, ``tab_lo``,
-    ``tab_hi``, ``nodes``, ``values`` of :func:`_buckling_table`), with that leg's length and
-    force (``work[14]``, ``work[16]``, ``work[17]``). A leg's table value is looked up only where
-    the table's floor at its length (``floors``, :func:`_table_floors`) over its largest
+    of each matrix over its compressed legs by the design's ranking table of P_cr on the
+    interval ``[tab_lo, tab_hi]`` (``coef``, ``floors`` of :func:`_table_bins`), with that leg's
+    length and force (``work[14]``, ``work[16]``, ``work[17]``). A leg's table value is looked up
+    only where the table's floor in the bin of its length over its largest
     compression is below both the matrix's least margin so far and ``cand_worst`` (the largest
     margin the candidates keep; inf while they are not full): a leg above that can be neither
     the matrix's least nor a candidate. Other batches pass any arrays of the same types (they
@@ -1715,6 +1775,8 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
     # table's look-ups are few and branchy). A leg's least margin is P_cr / fc; its P_cr (the
     # table) is needed only where the table's floor could put it below the matrix's least so far
     # and below the candidates'.
+    nfloor = floors.size
+    scale = nfloor / (tab_hi - tab_lo)
     for k in range(nb):
         og = _at(k, 12, 0)
         oy = _at(k, 6, 0)
@@ -1729,9 +1791,12 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
         for i in range(6):
             hi, lo = _leg_extremes(f * y[oy + i * B], z2[og + i * B], z2[og + (6 + i) * B], push, pull)
             fc = max(hi, 0.0)  # the leg's largest compression over the load cases and senses
+            if not (fc > 0.0):
+                continue
             li = lens[oy + i * B]
-            if fc > 0.0 and _floor_at(li, tab_lo, tab_hi, floors) / fc < min(mg, cand_worst):
-                m_ = _critical_at(P, li, tab_lo, tab_hi, nodes, values) / fc
+            q, x = _table_bin(li, tab_lo, tab_hi, scale, nfloor)
+            if floors[q] / fc < min(mg, cand_worst):
+                m_ = _critical_at(coef, q, x) / fc
                 if m_ < mg:
                     mg = m_
                     mg_l = li
@@ -1745,8 +1810,9 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, nodes, values, floo
 def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
     lanes of a pose's axis-pair distances, body segments (13, 7; a 14th row spare), the P_cr
-    table's scratch, ones (6), the design's P_cr table (nodes, values), the clearance cache and
-    the floors of the P_cr table; the unused slots keep the others' places (the weight and the
+    table's scratch, ones (6), the design's P_cr tables (the ranking table's cubics on its bins,
+    the Chebyshev table's nodes and values), the clearance cache and the ranking table's floors;
+    the unused slots keep the others' places (the weight and the
     stiffnesses are formed in the batch: :func:`_batch_prepare`)."""
     return (
         np.empty((6, 3)),
@@ -1763,11 +1829,11 @@ def _scalar_work():
         np.empty(0),  # (unused)
         np.empty(_NCHEB),  # scratch of :func:`_buckling_table`
         np.ones(6),
-        np.empty(0),  # (unused)
-        np.empty(_NCHEB),  # the design's P_cr table: nodes
+        np.empty(4 * _NFLOOR),  # the design's P_cr table that ranks the legs: cubics on the bins
+        np.empty(_NCHEB),  # the design's Chebyshev table of P_cr: nodes
         np.empty(_NCHEB),  # and values
         np.zeros(_CACHE_SIZE),  # the clearance cache of :func:`_clearance`
-        np.empty(_NFLOOR),  # the floors of the design's P_cr table
+        np.empty(_NFLOOR),  # the floors of the design's P_cr table on the bins
     )
 
 
@@ -1806,7 +1872,7 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1):
 def _singular_exact(thr, Jn, nvec, batch1):
     """``not (rho >= thr)`` with the exact ratio of ``Jn`` (one-sided Jacobi on a batch of one)."""
     _batch_put(batch1[0], batch1[1], batch1[10], batch1[11], 0, Jn, nvec, _ONES6)
-    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
+    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, 0.0)
     return not (batch1[4][0] >= thr)
 
 
@@ -1878,34 +1944,13 @@ def _candidate_worst(cand):
 
 
 @_leaf
-def _table_floors(P, lo, hi, nodes, values, floors):
-    """Floors of the P_cr table on the ``floors.size`` equal bins of its interval ``[lo, hi]``:
-    0.99 of the table at each bin's long end (P_cr falls as the leg lengthens, and the table is
-    within about 2e-3 of the root, so it lies above this in the whole bin)."""
-    nb = floors.size
-    for q in range(nb):
-        floors[q] = 0.99 * _critical_at(P, lo + (hi - lo) * (q + 1) / nb, lo, hi, nodes, values) if hi > lo else 0.0
-
-
-@_inline
-def _floor_at(li, lo, hi, floors):
-    """The floor of the P_cr table at leg length ``li`` (lengths outside the table's interval
-    take its end bins, as the table clamps them)."""
-    nb = floors.size
-    t = (li - lo) / (hi - lo) * nb
-    if not (t > 0.0):  # NaN included
-        return floors[0]
-    return floors[int(t)] if t < nb - 1.0 else floors[nb - 1]
-
-
-@_leaf
 def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, dw, outf, outi):
     """The indices of one design into ``outf`` and ``outi``; ``sw``, ``batch``, ``batch1`` and
     ``dw`` are scratch (:func:`_scalar_work`, :func:`_batch_alloc`, :func:`_design_work` for at
     least the design's scan rings)."""
     nphi = cphi.size
     V, RA, length, nvec, Jn, M, Inv, Rm, seg, lanes = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[9], sw[8]
-    nodes, values, floors = sw[15], sw[16], sw[18]
+    nodes, values, coef, floors = sw[15], sw[16], sw[14], sw[18]
     cache = sw[17]
     cache[_CACHE_VALID] = 0.0
     bW, by, bflags, bG, blens, bdead = batch[0], batch[1], batch[10], batch[12], batch[15], batch[18]
@@ -1941,7 +1986,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     thr = P[_THR]
     K = min(_scan_length(psi_max, step), dw[2].shape[1])  # (dw holds the batch's longest scan)
     t_lo, t_hi = _buckling_table(P, nodes, values, sw[12])
-    _table_floors(P, t_lo, t_hi, nodes, values, floors)
+    _table_bins(P, t_lo, t_hi, nodes, values, coef, floors)
     buck = t_hi > t_lo  # the batches hold the legs' critical loads
     cand = dw[0]  # buckling candidates of the GLI pose set
     for k in range(_NCAND):
@@ -2025,7 +2070,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0
             nb = 0
-        _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, nodes, values, floors, _candidate_worst(cand))
+        _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, _candidate_worst(cand))
         for m in range(nb):
             if bdead[m] != 0.0:
                 continue
@@ -2169,7 +2214,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             rho_min = 0.0
             comp_max = math.inf
             _push_candidate(cand, 0.0, 0.0, math.inf)  # a singular pose: no margin
-    _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, nodes, values, floors, _candidate_worst(cand))
+    _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, _candidate_worst(cand))
     for m in range(nb):
         if bdead[m] != 0.0:
             continue
@@ -2303,7 +2348,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
                     _batch_put(batch1[0], batch1[1], batch1[10], batch1[11], 0, Jn, nvec, sw[13])
-                    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
+                    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, 0.0)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
             code[i, j] = c
@@ -2319,7 +2364,7 @@ def inverse_condition_batch(Jn):
     ones = np.ones(6)
     for k in range(n):
         _batch_put(work[0], work[1], work[10], work[11], k, Jn[k], nvec, ones)
-    _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, nvec, 0.0)
+    _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, 0.0)
     return work[4][:n].copy()
 
 
