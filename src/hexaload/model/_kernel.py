@@ -548,17 +548,30 @@ def _critical_at(coef, q, x):
 
 
 @_inline
-def _push_candidate(cand, m, li, F):
-    """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
-    leg length, leg force; unused rows hold inf)."""
-    worst = 0
+def _candidate_worst(cand):
+    """The largest margin the buckling candidates keep (inf while a row is unused)."""
+    w = cand[0, 0]
     for k in range(1, cand.shape[0]):
-        if cand[k, 0] > cand[worst, 0]:
-            worst = k
-    if m < cand[worst, 0]:
-        cand[worst, 0] = m
-        cand[worst, 1] = li
-        cand[worst, 2] = F
+        w = max(w, cand[k, 0])
+    return w
+
+
+@_inline
+def _push_candidate(cand, m, li, F, worst):
+    """Keep ``(m, l, F)`` among the ``_NCAND`` smallest table margins in ``cand`` (rows: margin,
+    leg length, leg force; unused rows hold inf), given the largest margin kept, ``worst``
+    (:func:`_candidate_worst`); returns the largest margin kept then. A margin not below it
+    is not kept, which costs the comparison only."""
+    if not (m < worst):
+        return worst
+    w = 0
+    for k in range(1, cand.shape[0]):
+        if cand[k, 0] > cand[w, 0]:
+            w = k
+    cand[w, 0] = m
+    cand[w, 1] = li
+    cand[w, 2] = F
+    return _candidate_worst(cand)
 
 
 @_leaf
@@ -1934,15 +1947,6 @@ def _refine(a, b, P, C, S, lo, hi, code, leg, frac, cutoff, sw, batch1):
 # one design
 
 
-@_inline
-def _candidate_worst(cand):
-    """The largest margin the buckling candidates keep (inf while a row is unused)."""
-    w = cand[0, 0]
-    for k in range(1, cand.shape[0]):
-        w = max(w, cand[k, 0])
-    return w
-
-
 @_leaf
 def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, batch, batch1, dw, outf, outi):
     """The indices of one design into ``outf`` and ``outi``; ``sw``, ``batch``, ``batch1`` and
@@ -1992,6 +1996,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     for k in range(_NCAND):
         for q in range(3):
             cand[k, q] = math.inf
+    cworst = math.inf  # the largest margin the candidates keep (:func:`_candidate_worst`)
 
     # ---- ring scan: ring by ring, up to the first ring that holds an infeasible pose ----------
     ray_code = dw[1][0]
@@ -2070,7 +2075,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0
             nb = 0
-        _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, _candidate_worst(cand))
+        _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, cworst)
         for m in range(nb):
             if bdead[m] != 0.0:
                 continue
@@ -2091,7 +2096,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         if not any_bad:  # every pose of the ring is in the GLI pose set
             for m in range(nb):
                 if bdead[m] == 0.0 and marg_b[m] < math.inf:
-                    _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m])
+                    cworst = _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m], cworst)
         if kr == 0 and any_bad:
             for j in range(1, nphi):
                 ray_code[j] = ray_code[0]
@@ -2213,8 +2218,8 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             pull_set = math.inf
             rho_min = 0.0
             comp_max = math.inf
-            _push_candidate(cand, 0.0, 0.0, math.inf)  # a singular pose: no margin
-    _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, _candidate_worst(cand))
+            cworst = _push_candidate(cand, 0.0, 0.0, math.inf, cworst)  # a singular pose: no margin
+    _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, cworst)
     for m in range(nb):
         if bdead[m] != 0.0:
             continue
@@ -2225,7 +2230,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         rho_min = min(rho_min, rho_b[m])
         comp_max = max(comp_max, comp_b[m] + series)
         if marg_b[m] < math.inf:
-            _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m])
+            cworst = _push_candidate(cand, marg_b[m], marg_lb[m], marg_fb[m], cworst)
     outf[2] = 1.0 / fmax_set  # 0 where a Jacobian cannot be inverted
     if wsi == 0.0:
         return  # SPEC §5a: the further indices are NaN without a cap
