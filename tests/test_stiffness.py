@@ -189,19 +189,19 @@ def test_kernel_table_ranks_the_critical_load(barrel):
     """The kernel's tables (which only rank the legs; the least margins come from the exact
     root): the Chebyshev series, and the cubics on equal bins in l that are looked up, are within
     3e-3 of the root over the leg-length interval, also with a barrel of 0.98 l_min, where the
-    rod part is shortest; the cubics follow the series to 5e-4. The floor by which the kernel skips a leg's
-    look-up lies below the table everywhere (P_cr falls as the leg lengthens)."""
+    rod part is shortest; the cubics follow the series to 5e-4, and a length outside the
+    interval takes the value at its end."""
     mech = mechanism(Design.from_name("paper-optimum"), HYDRAULIC.model_copy(update={"barrel_length": barrel}))
     A, B, P = _kernel.pack_mechanism(mech)
     nodes, values = np.empty(_kernel._NCHEB), np.empty(_kernel._NCHEB)
     lo, hi = _kernel._buckling_table(P[0], nodes, values, np.empty(_kernel._NCHEB))
     assert lo < float(mech.l_min) and hi > float(mech.l_max)
-    coef, floors = np.empty(4 * _kernel._NFLOOR), np.empty(_kernel._NFLOOR)
-    _kernel._table_bins(P[0], lo, hi, nodes, values, coef, floors)
-    scale = _kernel._NFLOOR / (hi - lo)
+    coef = np.empty(4 * _kernel._NBINS)
+    _kernel._table_bins(P[0], lo, hi, nodes, values, coef)
+    scale = _kernel._NBINS / (hi - lo)
 
     def table(x):
-        return _kernel._critical_at(coef, *_kernel._table_bin(x, lo, hi, scale, _kernel._NFLOOR))
+        return _kernel._critical_at(coef, x, lo, hi, scale)
 
     lengths = np.linspace(float(mech.l_min) - 1, float(mech.l_max) + 5, 301)
     series = np.array([_kernel._chebyshev_critical(P[0], x, lo, hi, nodes, values) for x in lengths])
@@ -213,15 +213,8 @@ def test_kernel_table_ranks_the_critical_load(barrel):
     # and 5e-10 with the others
     np.testing.assert_allclose(looked_up, series, rtol=5e-4)
     assert (np.diff(exact) < 0).all()  # a longer leg buckles sooner
-    dense = np.linspace(lo - 20, hi + 20, 20001)
-    values_dense = np.array([table(x) for x in dense])
-    floor_dense = np.array([floors[_kernel._table_bin(x, lo, hi, scale, _kernel._NFLOOR)[0]] for x in dense])
-    assert (floor_dense > 0).all() and (floor_dense < values_dense).all()
-    # a floor that still spares look-ups where the legs are (measured: >= 0.85 of the table,
-    # 0.96 on average; the bins are equal in l, the Chebyshev nodes in log(l - c))
-    legs = (dense >= float(mech.l_min)) & (dense <= float(mech.l_max))
-    ratio = floor_dense[legs] / values_dense[legs]
-    assert ratio.min() > 0.8 and ratio.mean() > 0.95
+    assert table(lo - 20) == table(lo) and table(hi + 20) == table(hi) and table(math.nan) == table(lo)
+    np.testing.assert_allclose([table(lo), table(hi)], [_kernel._chebyshev_critical(P[0], x, lo, hi, nodes, values) for x in (lo, hi)], rtol=1e-12)
 
 
 def test_buckling_margin_of_compressed_legs_only():

@@ -98,7 +98,7 @@ _EIB = 83  # bending rigidities of barrel and rod, N mm^2 (both > 0: buckling is
 _EIR = 84
 _NCHEB = 16  # Chebyshev nodes of the P_cr table the ranking table is built from (per design)
 _NCAND = 16  # (pose, leg) candidates of the least buckling margin refined by the exact root
-_NFLOOR = 64  # bins of the ranking table of P_cr (cubics and the floors that spare a leg's look-up)
+_NBINS = 64  # bins of the ranking table of P_cr (a cubic on each)
 _NP = 85
 
 #: Columns of the float output of :func:`indices_batch` beyond the SPEC §5a and §11.1-11.2 ones:
@@ -500,19 +500,16 @@ def _chebyshev_critical(P, li, lo, hi, nodes, values):
 
 
 @_leaf
-def _table_bins(P, lo, hi, nodes, values, coef, floors):
-    """The P_cr table the legs are ranked by, on ``floors.size`` equal bins of ``[lo, hi]``: in
-    each bin the cubic in ``x`` in [0, 1] through the Chebyshev table's ``1 / sqrt(P_cr)`` at
-    ``x = 0, 1/3, 2/3, 1`` (``coef[4 q : 4 q + 4]``, from the constant term up), and the bin's
-    floor, 0.99 of the table at its long end (``floors``; P_cr falls as the leg lengthens, and
-    the table is within about 2e-3 of the root, so it lies above this in the whole bin). The
-    cubics follow the series to 2e-6 relative, 4e-4 in the first bins with a barrel of 0.98
-    l_min, where P_cr is steepest in l (measured); a look-up is then a few operations instead of
-    a logarithm and a 16-term recurrence."""
-    nb = floors.size
+def _table_bins(P, lo, hi, nodes, values, coef):
+    """The P_cr table the legs are ranked by, on ``coef.size / 4`` equal bins of ``[lo, hi]``: in
+    each bin ``q`` the cubic in ``x`` in [0, 1] through the Chebyshev table's ``1 / sqrt(P_cr)``
+    at ``x = 0, 1/3, 2/3, 1`` (``coef[4 q : 4 q + 4]``, from the constant term up). The cubics
+    follow the series to 2e-6 relative, 4e-4 in the first bins with a barrel of 0.98 l_min,
+    where P_cr is steepest in l (measured); a look-up (:func:`_critical_at`) is then a few
+    operations instead of a logarithm and a 16-term recurrence."""
+    nb = coef.size // 4
     for q in range(nb):
         if not (hi > lo):
-            floors[q] = 0.0
             for k in range(4):
                 coef[4 * q + k] = 0.0
             continue
@@ -524,24 +521,16 @@ def _table_bins(P, lo, hi, nodes, values, coef, floors):
         coef[4 * q + 1] = 0.5 * (-11.0 * y0 + 18.0 * y1 - 9.0 * y2 + 2.0 * y3)
         coef[4 * q + 2] = 4.5 * (2.0 * y0 - 5.0 * y1 + 4.0 * y2 - y3)
         coef[4 * q + 3] = 4.5 * (-y0 + 3.0 * y1 - 3.0 * y2 + y3)
-        floors[q] = 0.99 / (y3 * y3)
 
 
 @_inline
-def _table_bin(li, lo, hi, scale, nb):
-    """The bin ``q`` of the ranking table (:func:`_table_bins`) that holds a leg of length ``li``
-    and its place ``x`` in [0, 1] there (``scale = nb / (hi - lo)``; lengths outside the
-    interval take its end bins, clamped)."""
+def _critical_at(coef, li, lo, hi, scale):
+    """The ranking table's ``P_cr`` (:func:`_table_bins`) of a leg of length ``li``, clamped to
+    the table's interval ``[lo, hi]`` (``scale = nbins / (hi - lo)``)."""
     t = (min(max(li, lo), hi) - lo) * scale
-    if not (t > 0.0):  # NaN included
-        return 0, 0.0
-    q = min(int(t), nb - 1)
-    return q, t - q
-
-
-@_inline
-def _critical_at(coef, q, x):
-    """The ranking table's ``P_cr`` at place ``x`` of bin ``q`` (:func:`_table_bin`)."""
+    t = t if t > 0.0 else 0.0  # (NaN included)
+    q = min(int(t), coef.size // 4 - 1)
+    x = t - q
     o = 4 * q
     v = ((coef[o + 3] * x + coef[o + 2]) * x + coef[o + 1]) * x + coef[o]
     return 1.0 / (v * v)
@@ -1580,7 +1569,7 @@ def _leg_extremes(a, g_lo, g_hi, push, pull):
 
 
 @_leaf
-def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef, floors, cand_worst):
+def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
     ``work`` (see :func:`_batch_alloc`, :func:`_batch_put`, :func:`_batch_prepare`).
 
@@ -1605,13 +1594,9 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef, floors, cand_
 
     For a batch that holds leg lengths (:func:`_batch_put_pose`), also the least buckling margin
     of each matrix over its compressed legs by the design's ranking table of P_cr on the
-    interval ``[tab_lo, tab_hi]`` (``coef``, ``floors`` of :func:`_table_bins`), with that leg's
-    length and force (``work[14]``, ``work[16]``, ``work[17]``). A leg's table value is looked up
-    only where the table's floor in the bin of its length over its largest
-    compression is below both the matrix's least margin so far and ``cand_worst`` (the largest
-    margin the candidates keep; inf while they are not full): a leg above that can be neither
-    the matrix's least nor a candidate. Other batches pass any arrays of the same types (they
-    are not read).
+    interval ``[tab_lo, tab_hi]`` (``coef`` of :func:`_table_bins`), with that leg's length and
+    force (``work[14]``, ``work[16]``, ``work[17]``), every leg looked up in a pass over the
+    lanes. Other batches pass any arrays of the same types (they are not read).
     """
     W = work[0]
     y = work[1]
@@ -1784,39 +1769,40 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef, floors, cand_
             margb[kk] = math.inf
     if not buck:
         return
-    # The least buckling margin of each matrix over its compressed legs (matrix by matrix: the
-    # table's look-ups are few and branchy). A leg's least margin is P_cr / fc; its P_cr (the
-    # table) is needed only where the table's floor could put it below the matrix's least so far
-    # and below the candidates'.
-    nfloor = floors.size
+    # The least buckling margin P_cr / fc of each matrix over its compressed legs (fc: a leg's
+    # largest compression over the load cases and senses), by the ranking table, in a pass over
+    # each block's lanes; the first leg of the least is kept, as leg by leg.
+    nfloor = coef.size // 4
     scale = nfloor / (tab_hi - tab_lo)
-    for k in range(nb):
-        og = _at(k, 12, 0)
-        oy = _at(k, 6, 0)
-        smin = math.inf
-        for j in range(6):
-            smin = min(smin, nrm[oy + j * B])
-        if not (smin > 0.0):
-            continue
-        mg = math.inf
-        mg_l = 0.0
-        mg_f = 0.0
-        for i in range(6):
-            hi, lo = _leg_extremes(f * y[oy + i * B], z2[og + i * B], z2[og + (6 + i) * B], push, pull)
-            fc = max(hi, 0.0)  # the leg's largest compression over the load cases and senses
-            if not (fc > 0.0):
-                continue
-            li = lens[oy + i * B]
-            q, x = _table_bin(li, tab_lo, tab_hi, scale, nfloor)
-            if floors[q] / fc < min(mg, cand_worst):
-                m_ = _critical_at(coef, q, x) / fc
-                if m_ < mg:
-                    mg = m_
-                    mg_l = li
-                    mg_f = fc
-        marg[k] = mg
-        marg_l[k] = mg_l
-        marg_f[k] = mg_f
+    for blk in range(nblk):
+        yb = y[blk * 6 * B : (blk + 1) * 6 * B]
+        z2b = z2[blk * 12 * B : (blk + 1) * 12 * B]
+        lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
+        nrmb = nrm[blk * 6 * B : (blk + 1) * 6 * B]
+        margb = marg[blk * B : (blk + 1) * B]
+        marglb = marg_l[blk * B : (blk + 1) * B]
+        margfb = marg_f[blk * B : (blk + 1) * B]
+        n = min(B, nb - blk * B)
+        for kk in range(n):
+            mg = math.inf
+            mg_l = 0.0
+            mg_f = 0.0
+            for i in range(6):
+                hi, lo = _leg_extremes(f * yb[i * B + kk], z2b[i * B + kk], z2b[(6 + i) * B + kk], push, pull)
+                fc = max(hi, 0.0)
+                li = lb[i * B + kk]
+                m_ = _critical_at(coef, li, tab_lo, tab_hi, scale) / fc
+                better = fc > 0.0 and m_ < mg
+                mg = m_ if better else mg
+                mg_l = li if better else mg_l
+                mg_f = fc if better else mg_f
+            smin = math.inf
+            for j in range(6):
+                smin = min(smin, nrmb[j * B + kk])
+            ok = smin > 0.0  # (a matrix with a zero singular value: no margin)
+            margb[kk] = mg if ok else math.inf
+            marglb[kk] = mg_l
+            margfb[kk] = mg_f
 
 
 @_jit
@@ -1824,9 +1810,9 @@ def _scalar_work():
     """Per-pose scratch: V, RA (6, 3), lengths (6), n (3), Jn, M, Inv (6, 6), R (3, 3), the
     lanes of a pose's axis-pair distances, body segments (13, 7; a 14th row spare), the P_cr
     table's scratch, ones (6), the design's P_cr tables (the ranking table's cubics on its bins,
-    the Chebyshev table's nodes and values), the clearance cache and the ranking table's floors;
-    the unused slots keep the others' places (the weight and the
-    stiffnesses are formed in the batch: :func:`_batch_prepare`)."""
+    the Chebyshev table's nodes and values) and the clearance cache; the unused slots keep the
+    others' places (the weight and the stiffnesses are formed in the batch:
+    :func:`_batch_prepare`)."""
     return (
         np.empty((6, 3)),
         np.empty((6, 3)),
@@ -1842,11 +1828,10 @@ def _scalar_work():
         np.empty(0),  # (unused)
         np.empty(_NCHEB),  # scratch of :func:`_buckling_table`
         np.ones(6),
-        np.empty(4 * _NFLOOR),  # the design's P_cr table that ranks the legs: cubics on the bins
+        np.empty(4 * _NBINS),  # the design's P_cr table that ranks the legs: cubics on the bins
         np.empty(_NCHEB),  # the design's Chebyshev table of P_cr: nodes
         np.empty(_NCHEB),  # and values
         np.zeros(_CACHE_SIZE),  # the clearance cache of :func:`_clearance`
-        np.empty(_NFLOOR),  # the floors of the design's P_cr table on the bins
     )
 
 
@@ -1885,7 +1870,7 @@ def _singular_jn(thr, Jn, nvec, M, Inv, batch1):
 def _singular_exact(thr, Jn, nvec, batch1):
     """``not (rho >= thr)`` with the exact ratio of ``Jn`` (one-sided Jacobi on a batch of one)."""
     _batch_put(batch1[0], batch1[1], batch1[10], batch1[11], 0, Jn, nvec, _ONES6)
-    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, 0.0)
+    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec)
     return not (batch1[4][0] >= thr)
 
 
@@ -1954,7 +1939,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     least the design's scan rings)."""
     nphi = cphi.size
     V, RA, length, nvec, Jn, M, Inv, Rm, seg, lanes = sw[0], sw[1], sw[2], sw[3], sw[4], sw[5], sw[6], sw[7], sw[9], sw[8]
-    nodes, values, coef, floors = sw[15], sw[16], sw[14], sw[18]
+    nodes, values, coef = sw[15], sw[16], sw[14]
     cache = sw[17]
     cache[_CACHE_VALID] = 0.0
     bW, by, bflags, bG, blens, bdead = batch[0], batch[1], batch[10], batch[12], batch[15], batch[18]
@@ -1990,7 +1975,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
     thr = P[_THR]
     K = min(_scan_length(psi_max, step), dw[2].shape[1])  # (dw holds the batch's longest scan)
     t_lo, t_hi = _buckling_table(P, nodes, values, sw[12])
-    _table_bins(P, t_lo, t_hi, nodes, values, coef, floors)
+    _table_bins(P, t_lo, t_hi, nodes, values, coef)
     buck = t_hi > t_lo  # the batches hold the legs' critical loads
     cand = dw[0]  # buckling candidates of the GLI pose set
     for k in range(_NCAND):
@@ -2075,7 +2060,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
                     ray_code[slot[m]] = _SINGULAR
                     ray_leg[slot[m]] = 0
             nb = 0
-        _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, cworst)
+        _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef)
         for m in range(nb):
             if bdead[m] != 0.0:
                 continue
@@ -2219,7 +2204,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
             rho_min = 0.0
             comp_max = math.inf
             cworst = _push_candidate(cand, 0.0, 0.0, math.inf, cworst)  # a singular pose: no margin
-    _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef, floors, cworst)
+    _batch_svd(batch, nb, batch1, f, sense, P, t_lo, t_hi, coef)
     for m in range(nb):
         if bdead[m] != 0.0:
             continue
@@ -2353,7 +2338,7 @@ def poses_batch(A, B, P, psi, phi, code, leg, lli):
                 fmax = math.inf
                 if _normalised_jacobian(P[i], V, RA, length, Jn):
                     _batch_put(batch1[0], batch1[1], batch1[10], batch1[11], 0, Jn, nvec, sw[13])
-                    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, 0.0)
+                    _batch_svd(batch1, 1, batch1, 1.0, 0.0, nvec, 0.0, 0.0, nvec)
                     fmax = batch1[5][0]
                 lli[i, j] = 1.0 / fmax
             code[i, j] = c
@@ -2369,7 +2354,7 @@ def inverse_condition_batch(Jn):
     ones = np.ones(6)
     for k in range(n):
         _batch_put(work[0], work[1], work[10], work[11], k, Jn[k], nvec, ones)
-    _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec, nvec, 0.0)
+    _batch_svd(work, n, _batch_alloc(1), 1.0, 0.0, nvec, 0.0, 0.0, nvec)
     return work[4][:n].copy()
 
 
