@@ -128,14 +128,17 @@ def coal_clearance(p1, u1, r1, p2, u2, r2) -> float:
     return coal.distance(g1, t1, g2, t2, coal.DistanceRequest(), coal.DistanceResult())
 
 
-def test_kernel_clearance_matches_coal_on_10000_capsule_pairs():
+@pytest.mark.parametrize("pairs", ["axes", "bodies"])
+def test_kernel_clearance_matches_coal_on_10000_capsule_pairs(pairs):
     """The kernel's capsule clearance against coal to 1e-6 mm on every pair coal gets right;
     where coal and the kernel differ by more (nearly parallel pairs: SPEC §11.1), the exact
-    rational referee decides, and the kernel agrees with it to 1e-6 mm."""
+    rational referee decides, and the kernel agrees with it to 1e-6 mm. Both of the kernel's
+    distances: the leg axes' (divisions) and the leg bodies' (reciprocals)."""
     pytest.importorskip("coal")
     rng = np.random.default_rng(0)
     p1, u1, p2, u2, radii, kind = capsule_pairs(rng, 10_000)
-    ours = _kernel.segment_distance_batch(p1, u1, p2, u2) - radii[:, 0] - radii[:, 1]
+    distance = _kernel.segment_distance_batch if pairs == "axes" else _kernel.body_distance_batch
+    ours = distance(p1, u1, p2, u2) - radii[:, 0] - radii[:, 1]
     theirs = np.array([coal_clearance(p1[i], u1[i], radii[i, 0], p2[i], u2[i], radii[i, 1]) for i in range(len(p1))])
     off = np.flatnonzero(np.abs(ours - theirs) > 1e-6)
     assert (kind[off] >= 2).all(), "only (nearly) parallel pairs may disagree with coal"
@@ -146,14 +149,16 @@ def test_kernel_clearance_matches_coal_on_10000_capsule_pairs():
     assert (kind == 1).sum() > 2000 and (ours[kind == 1] < 0).mean() > 0.5  # crossing capsules overlap
 
 
-@pytest.mark.parametrize("which", ["kernel", "numpy"])
+@pytest.mark.parametrize("which", ["kernel", "kernel bodies", "numpy"])
 def test_segment_distance_against_the_exact_referee(which):
-    """Both implementations against exact rational arithmetic on every kind of pair,
+    """The implementations against exact rational arithmetic on every kind of pair,
     parallel and nearly parallel ones included (absolute error 1e-9 mm at 1 m scale)."""
     rng = np.random.default_rng(1)
     p1, u1, p2, u2, _, kind = capsule_pairs(rng, 1200)
     if which == "kernel":
         ours = _kernel.segment_distance_batch(p1, u1, p2, u2)
+    elif which == "kernel bodies":
+        ours = _kernel.body_distance_batch(p1, u1, p2, u2)
     else:
         ours = segment_distance(p1, p1 + u1, p2, p2 + u2)
     exact = np.array([exact_segment_distance(p1[i], u1[i], p2[i], u2[i]) for i in range(len(p1))])

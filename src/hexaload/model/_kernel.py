@@ -589,6 +589,21 @@ def _point_segment(x0, x1, x2, a0, a1, a2, u0, u1, u2, uu):
 
 
 @_inline
+def _segment_terms(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
+    """The terms of the closest points of segments a + s u and b + t v (Ericson): r = a - b,
+    A = u.u, E = v.v, B = u.v, C = u.r, F = v.r and the determinant A E - B^2."""
+    r0 = a0 - b0
+    r1 = a1 - b1
+    r2 = a2 - b2
+    A = u0 * u0 + u1 * u1 + u2 * u2
+    E = v0 * v0 + v1 * v1 + v2 * v2
+    B = u0 * v0 + u1 * v1 + u2 * v2
+    Cc = u0 * r0 + u1 * r1 + u2 * r2
+    F = v0 * r0 + v1 * r1 + v2 * r2
+    return r0, r1, r2, A, E, B, Cc, F, A * E - B * B
+
+
+@_inline
 def _clamped_steps(r0, r1, r2, u0, u1, u2, v0, v1, v2, A, E, B, Cc, F, denom):
     """The distance at Ericson's closest points of two segments (:func:`_segment_distance`'s
     terms): the stationary ``s`` clamped, ``t`` for it clamped, ``s`` for that ``t`` clamped,
@@ -612,15 +627,7 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
     parallel segments (sin^2 of their angle below ``_NEAR_PARALLEL``) also the four
     endpoint-to-segment distances, which hold the minimum wherever it lies on an edge.
     """
-    r0 = a0 - b0
-    r1 = a1 - b1
-    r2 = a2 - b2
-    A = u0 * u0 + u1 * u1 + u2 * u2
-    E = v0 * v0 + v1 * v1 + v2 * v2
-    B = u0 * v0 + u1 * v1 + u2 * v2
-    Cc = u0 * r0 + u1 * r1 + u2 * r2
-    F = v0 * r0 + v1 * r1 + v2 * r2
-    denom = A * E - B * B
+    r0, r1, r2, A, E, B, Cc, F, denom = _segment_terms(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2)
     if Cc >= 0.0 and F <= 0.0 and not (denom < _NEAR_PARALLEL * A * E):
         # both starts are the closest points (each segment leads away from the other's start;
         # the squared distance is convex): the steps below end at s = t = 0 with these bits
@@ -632,6 +639,34 @@ def _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
         d = min(d, _point_segment(b0, b1, b2, a0, a1, a2, u0, u1, u2, A))
         d = min(d, _point_segment(b0 + v0, b1 + v1, b2 + v2, a0, a1, a2, u0, u1, u2, A))
     return d
+
+
+@_leaf
+def _body_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2):
+    """:func:`_segment_distance` for the leg bodies' pairs: the clamped steps multiply by the
+    reciprocals of the determinant, E and A, formed at once, instead of dividing by them, so
+    that the chain of four steps waits for no division (about -1.5 % on the 25 kN rig,
+    measured). The closest points, and so the distance, may differ from
+    :func:`_segment_distance`'s in the last bits (the distance is that of two points of the
+    segments either way); the axis pairs keep the divisions, which keeps the default rig's
+    clearance index as it was. Nearly parallel pairs are :func:`_segment_distance`'s."""
+    r0, r1, r2, A, E, B, Cc, F, denom = _segment_terms(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2)
+    near = denom < _NEAR_PARALLEL * A * E
+    if Cc >= 0.0 and F <= 0.0 and not near:
+        return math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    if near:
+        return _segment_distance(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2)
+    iA = 1.0 / A
+    iE = 1.0 / E
+    iD = 1.0 / denom
+    s = min(max((B * F - Cc * E) * iD, 0.0), 1.0)
+    t = min(max((B * s + F) * iE, 0.0), 1.0)
+    s = min(max((B * t - Cc) * iA, 0.0), 1.0)
+    t = min(max((B * s + F) * iE, 0.0), 1.0)
+    d0 = r0 + s * u0 - t * v0
+    d1 = r1 + s * u1 - t * v1
+    d2 = r2 + s * u2 - t * v2
+    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
 _LANES = 32  # lanes of the axis pairs' segment distances of one pose (>= 21)
@@ -662,15 +697,7 @@ def _segment_distances(S, n):
         v0 = Sb[9 * L + kk]
         v1 = Sb[10 * L + kk]
         v2 = Sb[11 * L + kk]
-        r0 = a0 - b0
-        r1 = a1 - b1
-        r2 = a2 - b2
-        A = u0 * u0 + u1 * u1 + u2 * u2
-        E = v0 * v0 + v1 * v1 + v2 * v2
-        B = u0 * v0 + u1 * v1 + u2 * v2
-        Cc = u0 * r0 + u1 * r1 + u2 * r2
-        F = v0 * r0 + v1 * r1 + v2 * r2
-        denom = A * E - B * B
+        r0, r1, r2, A, E, B, Cc, F, denom = _segment_terms(a0, a1, a2, u0, u1, u2, b0, b1, b2, v0, v1, v2)
         near = denom < _NEAR_PARALLEL * A * E
         starts = (Cc >= 0.0) & (F <= 0.0) & (not near)
         d_starts = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
@@ -926,7 +953,7 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, lanes, cache):
                 continue
             _body_segment(P, b, V, length, nvec, x, s1)
             _body_segment(P, b, V, length, nvec, y, s2)
-            d = _segment_distance(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5])
+            d = _body_distance(s1[0], s1[1], s1[2], s1[3], s1[4], s1[5], s2[0], s2[1], s2[2], s2[3], s2[4], s2[5])
             cache[_CACHE_D + k] = d
             cache[_CACHE_T + k] = drift
             cache[_CACHE_TRIG + k] = drift + (d - radii - cutoff)
@@ -2365,6 +2392,19 @@ def segment_distance_batch(p1, u1, p2, u2):
     out = np.empty(n)
     for k in range(n):
         out[k] = _segment_distance(
+            p1[k, 0], p1[k, 1], p1[k, 2], u1[k, 0], u1[k, 1], u1[k, 2],
+            p2[k, 0], p2[k, 1], p2[k, 2], u2[k, 0], u2[k, 1], u2[k, 2],
+        )
+    return out
+
+
+@_jit
+def body_distance_batch(p1, u1, p2, u2):
+    """The same by the leg bodies' distance (:func:`_body_distance`)."""
+    n = p1.shape[0]
+    out = np.empty(n)
+    for k in range(n):
+        out[k] = _body_distance(
             p1[k, 0], p1[k, 1], p1[k, 2], u1[k, 0], u1[k, 1], u1[k, 2],
             p2[k, 0], p2[k, 1], p2[k, 2], u2[k, 0], u2[k, 1], u2[k, 2],
         )
