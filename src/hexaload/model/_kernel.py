@@ -1525,7 +1525,9 @@ def _jacobi_sweeps(work, nb, min_sweeps, max_sweeps):
                     n = min(_BLOCK, nb - blk * _BLOCK)
                     # the rotation that zeroes a_p . a_q: tan = sign(h) g / (|h| + r) with
                     # g = a_p . a_q, h = (|a_q|^2 - |a_p|^2) / 2, r = sqrt(h^2 + g^2);
-                    # cos = sqrt((r + |h|) / 2r)
+                    # cos = sqrt((r + |h|) / 2r). Three passes over the lanes: g and h, the
+                    # angle (two square roots and a division, so this pass runs at the
+                    # divider's throughput when it is on its own), the rotation.
                     for kk in range(n):
                         app = 0.0
                         aqq = 0.0
@@ -1799,8 +1801,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
     # The least buckling margin P_cr / fc of each matrix over its compressed legs (fc: a leg's
     # largest compression over the load cases and senses), by the ranking table, in a pass over
     # each block's lanes; the first leg of the least is kept, as leg by leg.
-    nfloor = coef.size // 4
-    scale = nfloor / (tab_hi - tab_lo)
+    scale = (coef.size // 4) / (tab_hi - tab_lo)  # bins per mm
     for blk in range(nblk):
         yb = y[blk * 6 * B : (blk + 1) * 6 * B]
         z2b = z2[blk * 12 * B : (blk + 1) * 12 * B]
