@@ -268,20 +268,30 @@ def _design_work(nphi, kmax):
 
 
 @_inline
-def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
-    """Leg vectors ``V``, ``R a_i`` (``RA``), lengths, the direction ``n`` and ``R`` (``Rm``) at
-    the pose with ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``."""
+def _frame(c, s, C, S):
+    """R = Rz(phi) Ry(psi) Rz(-phi) at ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``:
+    its columns ``(r00, r10, r20)``, ``(r01, r11, r21)`` and ``n = (n0, n1, n2)``."""
     cm1 = c - 1.0
-    # R = Rz(phi) Ry(psi) Rz(-phi): columns (r00, r10, r20), (r01, r11, r21), n
     r00 = 1.0 + C * C * cm1
     r10 = C * S * cm1
     r20 = -C * s
     r01 = C * S * cm1
     r11 = 1.0 + S * S * cm1
     r21 = -S * s
-    n0 = C * s
-    n1 = S * s
-    n2 = c
+    return r00, r10, r20, r01, r11, r21, C * s, S * s, c
+
+
+@_inline
+def _rotated(ax, ay, az, r00, r10, r20, r01, r11, r21, n0, n1, n2):
+    """``R a`` for the frame of :func:`_frame`."""
+    return ax * r00 + ay * r01 + az * n0, ax * r10 + ay * r11 + az * n1, ax * r20 + ay * r21 + az * n2
+
+
+@_inline
+def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
+    """Leg vectors ``V``, ``R a_i`` (``RA``), lengths, the direction ``n`` and ``R`` (``Rm``) at
+    the pose with ``(cos psi, sin psi, cos phi, sin phi) = (c, s, C, S)``."""
+    r00, r10, r20, r01, r11, r21, n0, n1, n2 = _frame(c, s, C, S)
     nvec[0] = n0
     nvec[1] = n1
     nvec[2] = n2
@@ -299,12 +309,7 @@ def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
     py = P[_Q1] - sl * n1
     pz = P[_Q2] - sl * n2
     for i in range(6):
-        ax = a[i, 0]
-        ay = a[i, 1]
-        az = a[i, 2]
-        rax = ax * r00 + ay * r01 + az * n0
-        ray = ax * r10 + ay * r11 + az * n1
-        raz = ax * r20 + ay * r21 + az * n2
+        rax, ray, raz = _rotated(a[i, 0], a[i, 1], a[i, 2], r00, r10, r20, r01, r11, r21, n0, n1, n2)
         vx = rax + px - b[i, 0]
         vy = ray + py - b[i, 1]
         vz = raz + pz - b[i, 2]
@@ -315,6 +320,71 @@ def _legs(c, s, C, S, a, b, P, V, RA, length, nvec, Rm):
         V[i, 1] = vy
         V[i, 2] = vz
         length[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
+
+
+@_leaf
+def _batch_put_ring(work, nb, c, s, cphi, sphi, a, b, P):
+    """Put the poses ``(psi, phi_k)`` (``c, s = cos psi, sin psi``; ``cphi``, ``sphi`` of the
+    first ``nb`` azimuths) into slots 0..nb-1 of a batch as :func:`_legs` and
+    :func:`_batch_put_pose` would, the fields that :func:`_batch_lsi` reads (the legs' vectors,
+    ``n``, the lengths), in passes over each block's lanes: the frames first (into the rows of
+    ``R a_i``, not needed here), then leg by leg with its joints in locals (a pass vectorises
+    only with few arrays to check for overlap)."""
+    W = work[0]
+    y = work[1]
+    G = work[12]
+    lens = work[15]
+    work[10][0] = 0
+    work[10][1] = 0
+    B = _BLOCK
+    sl = P[_SL]
+    q0 = P[_Q0]
+    q1 = P[_Q1]
+    q2 = P[_Q2]
+    for blk in range((nb + B - 1) // B):
+        Wb = W[blk * 36 * B : (blk + 1) * 36 * B]
+        yb = y[blk * 6 * B : (blk + 1) * 6 * B]
+        Gb = G[blk * 27 * B : (blk + 1) * 27 * B]
+        lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
+        cb = cphi[blk * B : blk * B + B]
+        sb = sphi[blk * B : blk * B + B]
+        n = min(B, nb - blk * B)
+        for kk in range(n):
+            r00, r10, r20, r01, r11, r21, n0, n1, n2 = _frame(c, s, cb[kk], sb[kk])
+            Gb[9 * B + kk] = r00
+            Gb[10 * B + kk] = r10
+            Gb[11 * B + kk] = r20
+            Gb[12 * B + kk] = r01
+            Gb[13 * B + kk] = r11
+            Gb[14 * B + kk] = r21
+            Gb[15 * B + kk] = q0 - sl * n0
+            Gb[16 * B + kk] = q1 - sl * n1
+            Gb[17 * B + kk] = q2 - sl * n2
+            yb[kk] = n0
+            yb[B + kk] = n1
+            yb[2 * B + kk] = n2
+            yb[3 * B + kk] = 0.0
+            yb[4 * B + kk] = 0.0
+            yb[5 * B + kk] = 0.0
+        for i in range(6):
+            ax = a[i, 0]
+            ay = a[i, 1]
+            az = a[i, 2]
+            bx = b[i, 0]
+            by = b[i, 1]
+            bz = b[i, 2]
+            for kk in range(n):
+                rax, ray, raz = _rotated(
+                    ax, ay, az, Gb[9 * B + kk], Gb[10 * B + kk], Gb[11 * B + kk], Gb[12 * B + kk], Gb[13 * B + kk],
+                    Gb[14 * B + kk], yb[kk], yb[B + kk], yb[2 * B + kk],
+                )
+                vx = rax + Gb[15 * B + kk] - bx
+                vy = ray + Gb[16 * B + kk] - by
+                vz = raz + Gb[17 * B + kk] - bz
+                Wb[6 * i * B + kk] = vx
+                Wb[(6 * i + 1) * B + kk] = vy
+                Wb[(6 * i + 2) * B + kk] = vz
+                lb[i * B + kk] = math.sqrt(vx * vx + vy * vy + vz * vz)
 
 
 @_inline
@@ -2183,9 +2253,7 @@ def _design_indices(a, b, P, cphi, sphi, wphi, gx, gw, frac, step, n_iter, sw, b
         psi = math.acos(min(max(1.0 - u, -1.0), 1.0))
         c = math.cos(psi)
         s = math.sin(psi)
-        for j in range(nphi):
-            _legs(c, s, cphi[j], sphi[j], a, b, P, V, RA, length, nvec, Rm)
-            _batch_put_pose(bW, by, blens, bG, bflags, j, V, RA, length, nvec, Rm, 0, False)
+        _batch_put_ring(batch, nphi, c, s, cphi, sphi, a, b, P)
         _batch_lsi(batch, nphi, P, slot_lsi)  # the ring's LSI, vectorised
         for j in range(nphi):
             gsi += slot_lsi[j] * (gw[g] * wphi[j] / 2.0)
