@@ -137,8 +137,7 @@ def test_kernel_clearance_matches_coal_on_10000_capsule_pairs(pairs):
     pytest.importorskip("coal")
     rng = np.random.default_rng(0)
     p1, u1, p2, u2, radii, kind = capsule_pairs(rng, 10_000)
-    distance = _kernel.segment_distance_batch if pairs == "axes" else _kernel.body_distance_batch
-    ours = distance(p1, u1, p2, u2) - radii[:, 0] - radii[:, 1]
+    ours = _kernel.segment_distance_batch(p1, u1, p2, u2, pairs == "bodies") - radii[:, 0] - radii[:, 1]
     theirs = np.array([coal_clearance(p1[i], u1[i], radii[i, 0], p2[i], u2[i], radii[i, 1]) for i in range(len(p1))])
     off = np.flatnonzero(np.abs(ours - theirs) > 1e-6)
     assert (kind[off] >= 2).all(), "only (nearly) parallel pairs may disagree with coal"
@@ -158,7 +157,7 @@ def test_segment_distance_against_the_exact_referee(which):
     if which == "kernel":
         ours = _kernel.segment_distance_batch(p1, u1, p2, u2)
     elif which == "kernel bodies":
-        ours = _kernel.body_distance_batch(p1, u1, p2, u2)
+        ours = _kernel.segment_distance_batch(p1, u1, p2, u2, True)
     else:
         ours = segment_distance(p1, p1 + u1, p2, p2 + u2)
     exact = np.array([exact_segment_distance(p1[i], u1[i], p2[i], u2[i]) for i in range(len(p1))])

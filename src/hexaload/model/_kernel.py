@@ -2455,28 +2455,18 @@ def inverse_condition_batch(Jn):
 
 
 @_jit
-def segment_distance_batch(p1, u1, p2, u2):
-    """The kernel's distance between segments ``p1 + s u1`` and ``p2 + t u2`` (arrays (k, 3))."""
+def segment_distance_batch(p1, u1, p2, u2, bodies=False):
+    """The kernel's distance between segments ``p1 + s u1`` and ``p2 + t u2`` (arrays (k, 3)):
+    the leg axes' (:func:`_segment_distance`), or with ``bodies`` the leg bodies'
+    (:func:`_body_distance`)."""
     n = p1.shape[0]
     out = np.empty(n)
     for k in range(n):
-        out[k] = _segment_distance(
+        args = (
             p1[k, 0], p1[k, 1], p1[k, 2], u1[k, 0], u1[k, 1], u1[k, 2],
             p2[k, 0], p2[k, 1], p2[k, 2], u2[k, 0], u2[k, 1], u2[k, 2],
         )
-    return out
-
-
-@_jit
-def body_distance_batch(p1, u1, p2, u2):
-    """The same by the leg bodies' distance (:func:`_body_distance`)."""
-    n = p1.shape[0]
-    out = np.empty(n)
-    for k in range(n):
-        out[k] = _body_distance(
-            p1[k, 0], p1[k, 1], p1[k, 2], u1[k, 0], u1[k, 1], u1[k, 2],
-            p2[k, 0], p2[k, 1], p2[k, 2], u2[k, 0], u2[k, 1], u2[k, 2],
-        )
+        out[k] = _body_distance(*args) if bodies else _segment_distance(*args)
     return out
 
 
