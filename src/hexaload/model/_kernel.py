@@ -1171,8 +1171,7 @@ def _batch_alloc(m):
         np.empty(mc),  # max(0, max -F_i) out: the largest pull
         np.zeros(2, dtype=np.int64),  # load cases held in y2; 1 when P_cr and lengths are held
         np.ones(6 * mc),  # leg axial stiffnesses k_i, N/mm (6 rows)
-        np.empty(27 * mc),  # rows 0-8: R (row 3 q + c = R[q, c]); rows 9-26: R a_i (row 9 + 3 i + c), then A, B
-        # of the weight (:func:`_batch_prepare`)
+        np.empty(27 * mc),  # rows 0-8: R (row 3 q + c = R[q, c]); rows 9-26: R a_i (row 9 + 3 i + c)
         np.empty(mc),  # out: sum_i F_i^2 / k_i, the compliance along n at P, mm/N
         np.empty(mc),  # out: min P_cr,i / F_i over the compressed legs by the table (inf: none)
         np.empty(6 * mc),  # leg lengths, mm (6 rows)
@@ -1185,6 +1184,8 @@ def _batch_alloc(m):
         np.empty(_BLOCK),
         np.empty(_BLOCK),
         np.empty(_BLOCK),
+        np.empty(18 * mc),  # A (rows 0-8, row 3 q + c = A[q, c]) and B (rows 9-17) of the weight's
+        # load cases (:func:`_batch_prepare`)
     )
 
 
@@ -1349,6 +1350,7 @@ def _batch_prepare(work, nb, P, lsi_out):
     G = work[12]
     lens = work[15]
     dead = work[18]
+    AB = work[23]
     B = _BLOCK
     r = P[_R]
     m = P[_M]
@@ -1363,6 +1365,7 @@ def _batch_prepare(work, nb, P, lsi_out):
         Gb = G[blk * 27 * B : (blk + 1) * 27 * B]
         lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
         db = dead[blk * B : (blk + 1) * B]
+        ABb = AB[blk * 18 * B : (blk + 1) * 18 * B]
         n = min(B, nb - blk * B)
         for kk in range(n):
             fin = 0.0
@@ -1422,11 +1425,14 @@ def _batch_prepare(work, nb, P, lsi_out):
                 y2b[3 * B + kk] = m0
                 y2b[4 * B + kk] = m1
                 y2b[5 * B + kk] = m2
-        elif ncase > 1:  # A and B once per pose (into the rows of R a_i), then the cases
-            for kk in range(n):
-                A00 = A01 = A02 = A10 = A11 = A12 = A20 = A21 = A22 = 0.0
-                B00 = B01 = B02 = B10 = B11 = B12 = B20 = B21 = B22 = 0.0
-                for i in range(6):
+        elif ncase > 1:  # A and B once per pose, then the cases
+            # leg by leg, each sum in a row of its own (the loop over the lanes innermost, so
+            # the compiler vectorises it: with the 18 sums in locals it does not)
+            for r_ in range(18):
+                for kk in range(n):
+                    ABb[r_ * B + kk] = 0.0
+            for i in range(6):
+                for kk in range(n):
                     li, sv0, sv1, sv2, a0, a1, a2 = _lane_leg(Wb, Gb, lb, i, kk)
                     coef = (mb_cb - mr_cr) / li
                     d = mr + coef
@@ -1440,42 +1446,24 @@ def _batch_prepare(work, nb, P, lsi_out):
                     m02 = 0.0 - coef * sv0 * sv2
                     m12 = 0.0 - coef * sv1 * sv2
                     m22 = d - coef * sv2 * sv2
-                    A00 += m00
-                    A10 += m10
-                    A20 += m20
-                    A01 += m01
-                    A11 += m11
-                    A21 += m21
-                    A02 += m02
-                    A12 += m12
-                    A22 += m22
-                    B00 += a1 * m20 - a2 * m10
-                    B10 += a2 * m00 - a0 * m20
-                    B20 += a0 * m10 - a1 * m00
-                    B01 += a1 * m21 - a2 * m11
-                    B11 += a2 * m01 - a0 * m21
-                    B21 += a0 * m11 - a1 * m01
-                    B02 += a1 * m22 - a2 * m12
-                    B12 += a2 * m02 - a0 * m22
-                    B22 += a0 * m12 - a1 * m02
-                Gb[9 * B + kk] = A00
-                Gb[10 * B + kk] = A01
-                Gb[11 * B + kk] = A02
-                Gb[12 * B + kk] = A10
-                Gb[13 * B + kk] = A11
-                Gb[14 * B + kk] = A12
-                Gb[15 * B + kk] = A20
-                Gb[16 * B + kk] = A21
-                Gb[17 * B + kk] = A22
-                Gb[18 * B + kk] = B00
-                Gb[19 * B + kk] = B01
-                Gb[20 * B + kk] = B02
-                Gb[21 * B + kk] = B10
-                Gb[22 * B + kk] = B11
-                Gb[23 * B + kk] = B12
-                Gb[24 * B + kk] = B20
-                Gb[25 * B + kk] = B21
-                Gb[26 * B + kk] = B22
+                    ABb[kk] += m00
+                    ABb[B + kk] += m01
+                    ABb[2 * B + kk] += m02
+                    ABb[3 * B + kk] += m10
+                    ABb[4 * B + kk] += m11
+                    ABb[5 * B + kk] += m12
+                    ABb[6 * B + kk] += m20
+                    ABb[7 * B + kk] += m21
+                    ABb[8 * B + kk] += m22
+                    ABb[9 * B + kk] += a1 * m20 - a2 * m10
+                    ABb[10 * B + kk] += a1 * m21 - a2 * m11
+                    ABb[11 * B + kk] += a1 * m22 - a2 * m12
+                    ABb[12 * B + kk] += a2 * m00 - a0 * m20
+                    ABb[13 * B + kk] += a2 * m01 - a0 * m21
+                    ABb[14 * B + kk] += a2 * m02 - a0 * m22
+                    ABb[15 * B + kk] += a0 * m10 - a1 * m00
+                    ABb[16 * B + kk] += a0 * m11 - a1 * m01
+                    ABb[17 * B + kk] += a0 * m12 - a1 * m02
             for q in range(ncase):
                 o = _CASES + 6 * q
                 g0 = P[o]
@@ -1490,12 +1478,12 @@ def _batch_prepare(work, nb, P, lsi_out):
                     f0 = m * g0
                     f1 = m * g1
                     f2 = m * g2
-                    y2q[kk] = f0 + Gb[9 * B + kk] * g0 + Gb[10 * B + kk] * g1 + Gb[11 * B + kk] * g2
-                    y2q[B + kk] = f1 + Gb[12 * B + kk] * g0 + Gb[13 * B + kk] * g1 + Gb[14 * B + kk] * g2
-                    y2q[2 * B + kk] = f2 + Gb[15 * B + kk] * g0 + Gb[16 * B + kk] * g1 + Gb[17 * B + kk] * g2
-                    y2q[3 * B + kk] = c1 * f2 - c2 * f1 + Gb[18 * B + kk] * g0 + Gb[19 * B + kk] * g1 + Gb[20 * B + kk] * g2
-                    y2q[4 * B + kk] = c2 * f0 - c0 * f2 + Gb[21 * B + kk] * g0 + Gb[22 * B + kk] * g1 + Gb[23 * B + kk] * g2
-                    y2q[5 * B + kk] = c0 * f1 - c1 * f0 + Gb[24 * B + kk] * g0 + Gb[25 * B + kk] * g1 + Gb[26 * B + kk] * g2
+                    y2q[kk] = f0 + ABb[0 * B + kk] * g0 + ABb[1 * B + kk] * g1 + ABb[2 * B + kk] * g2
+                    y2q[B + kk] = f1 + ABb[3 * B + kk] * g0 + ABb[4 * B + kk] * g1 + ABb[5 * B + kk] * g2
+                    y2q[2 * B + kk] = f2 + ABb[6 * B + kk] * g0 + ABb[7 * B + kk] * g1 + ABb[8 * B + kk] * g2
+                    y2q[3 * B + kk] = c1 * f2 - c2 * f1 + ABb[9 * B + kk] * g0 + ABb[10 * B + kk] * g1 + ABb[11 * B + kk] * g2
+                    y2q[4 * B + kk] = c2 * f0 - c0 * f2 + ABb[12 * B + kk] * g0 + ABb[13 * B + kk] * g1 + ABb[14 * B + kk] * g2
+                    y2q[5 * B + kk] = c0 * f1 - c1 * f0 + ABb[15 * B + kk] * g0 + ABb[16 * B + kk] * g1 + ABb[17 * B + kk] * g2
 
 
 @_leaf
