@@ -1655,6 +1655,14 @@ def _leg_extremes(a, g_lo, g_hi, push, pull):
     return hi, lo
 
 
+@_inline
+def _case_rows(y2b, u, ncase):
+    """The six rows of load case ``u`` in a block's view of ``y2`` (case 0's when ``u`` is not
+    below ``ncase``)."""
+    o = 6 * _BLOCK * (u if u < ncase else 0)
+    return y2b[o : o + 6 * _BLOCK]
+
+
 @_leaf
 def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
     """``rho = sigma_min / sigma_max`` and the leg forces of the first ``nb`` matrices held in
@@ -1785,22 +1793,42 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
                 z5 = z5 / (s * s)
                 _w_times(Wb, kk, z0, z1, z2_, z3, z4, z5, y2u)
         # each leg's least and largest weight force over the load cases (0 without a weight),
-        # into the scratch of V^T w_g (rows 0-5 and 6-11), which is no longer needed
+        # into the scratch of V^T w_g (rows 0-5 and 6-11), which is no longer needed; in one
+        # pass with the extremes in locals (accumulated in the scratch, the compiler makes
+        # masked stores of them, which are slow), a case past the last repeating case 0
+        # (which changes neither extreme)
         if ncase == 0:
             for r in range(12):
                 for kk in range(n):
                     z2b[r * B + kk] = 0.0
         else:
+            c1 = _case_rows(y2b, 1, ncase)
+            c2 = _case_rows(y2b, 2, ncase)
+            c3 = _case_rows(y2b, 3, ncase)
+            c4 = _case_rows(y2b, 4, ncase)
+            c5 = _case_rows(y2b, 5, ncase)
             for i in range(6):
                 for kk in range(n):
-                    z2b[i * B + kk] = y2b[i * B + kk]
-                    z2b[(6 + i) * B + kk] = y2b[i * B + kk]
-            for u in range(1, ncase):
-                ou = 6 * u * B
-                for i in range(6):
-                    for kk in range(n):
-                        z2b[i * B + kk] = min(z2b[i * B + kk], y2b[ou + i * B + kk])
-                        z2b[(6 + i) * B + kk] = max(z2b[(6 + i) * B + kk], y2b[ou + i * B + kk])
+                    o = i * B + kk
+                    lo = y2b[o]
+                    hi = lo
+                    x = c1[o]
+                    lo = min(lo, x)
+                    hi = max(hi, x)
+                    x = c2[o]
+                    lo = min(lo, x)
+                    hi = max(hi, x)
+                    x = c3[o]
+                    lo = min(lo, x)
+                    hi = max(hi, x)
+                    x = c4[o]
+                    lo = min(lo, x)
+                    hi = max(hi, x)
+                    x = c5[o]
+                    lo = min(lo, x)
+                    hi = max(hi, x)
+                    z2b[o] = lo
+                    z2b[6 * B + o] = hi
         # the legs' forces F_n = W diag(|w_j|^-2) y of the unit force along n, into y
         for kk in range(n):
             z0 = yb[kk] / nrmb[kk]
