@@ -594,15 +594,21 @@ def _table_bins(P, lo, hi, nodes, values, coef):
 
 
 @_inline
-def _critical_at(coef, li, lo, hi, scale):
-    """The ranking table's ``P_cr`` (:func:`_table_bins`) of a leg of length ``li``, clamped to
-    the table's interval ``[lo, hi]`` (``scale = nbins / (hi - lo)``)."""
+def _table_value(coef, li, lo, hi, scale):
+    """The ranking table's ``1 / sqrt(P_cr)`` (:func:`_table_bins`) of a leg of length ``li``,
+    clamped to the table's interval ``[lo, hi]`` (``scale = nbins / (hi - lo)``)."""
     t = (min(max(li, lo), hi) - lo) * scale
     t = t if t > 0.0 else 0.0  # (NaN included)
     q = min(int(t), coef.size // 4 - 1)
     x = t - q
     o = 4 * q
-    v = ((coef[o + 3] * x + coef[o + 2]) * x + coef[o + 1]) * x + coef[o]
+    return ((coef[o + 3] * x + coef[o + 2]) * x + coef[o + 1]) * x + coef[o]
+
+
+@_inline
+def _critical_at(coef, li, lo, hi, scale):
+    """The ranking table's ``P_cr`` of a leg of length ``li`` (:func:`_table_value`)."""
+    v = _table_value(coef, li, lo, hi, scale)
     return 1.0 / (v * v)
 
 
@@ -1186,6 +1192,7 @@ def _batch_alloc(m):
         np.empty(_BLOCK),
         np.empty(18 * mc),  # A (rows 0-8, row 3 q + c = A[q, c]) and B (rows 9-17) of the weight's
         # load cases (:func:`_batch_prepare`)
+        np.empty(6 * mc),  # scratch: each leg's 1 / P_cr by the ranking table (6 rows)
     )
 
 
@@ -1885,13 +1892,25 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
     if not buck:
         return
     # The least buckling margin P_cr / fc of each matrix over its compressed legs (fc: a leg's
-    # largest compression over the load cases and senses), by the ranking table, in a pass over
-    # each block's lanes; the first leg of the least is kept, as leg by leg.
+    # largest compression over the load cases and senses), by the ranking table, in two passes
+    # over each block's lanes: the table's 1 / P_cr of every leg (a look-up each, scalar), then
+    # the margins, the least and its leg (vectorised, branch-free); the first leg of the least
+    # is kept, as leg by leg.
+    tab = work[24]
     scale = (coef.size // 4) / (tab_hi - tab_lo)  # bins per mm
+    for blk in range(nblk):
+        lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
+        tb = tab[blk * 6 * B : (blk + 1) * 6 * B]
+        n = min(B, nb - blk * B)
+        for i in range(6):
+            for kk in range(n):
+                v = _table_value(coef, lb[i * B + kk], tab_lo, tab_hi, scale)
+                tb[i * B + kk] = v * v
     for blk in range(nblk):
         yb = y[blk * 6 * B : (blk + 1) * 6 * B]
         z2b = z2[blk * 12 * B : (blk + 1) * 12 * B]
         lb = lens[blk * 6 * B : (blk + 1) * 6 * B]
+        tb = tab[blk * 6 * B : (blk + 1) * 6 * B]
         nrmb = nrm[blk * 6 * B : (blk + 1) * 6 * B]
         margb = marg[blk * B : (blk + 1) * B]
         marglb = marg_l[blk * B : (blk + 1) * B]
@@ -1905,8 +1924,8 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
                 hi, lo = _leg_extremes(f * yb[i * B + kk], z2b[i * B + kk], z2b[(6 + i) * B + kk], push, pull)
                 fc = max(hi, 0.0)
                 li = lb[i * B + kk]
-                m_ = _critical_at(coef, li, tab_lo, tab_hi, scale) / fc
-                better = fc > 0.0 and m_ < mg
+                m_ = (1.0 / tb[i * B + kk]) / fc  # (the operations of _critical_at(...) / fc)
+                better = (fc > 0.0) & (m_ < mg)
                 mg = m_ if better else mg
                 mg_l = li if better else mg_l
                 mg_f = fc if better else mg_f
