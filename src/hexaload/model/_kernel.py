@@ -1236,24 +1236,28 @@ def _batch_put_pose(W, y, lens, G, flags, k, V, RA, length, nvec, Rm, ncase, buc
     batch holds the same)."""
     flags[0] = ncase
     flags[1] = 1 if buck else 0
-    ow = _at(k, 36, 0)
-    oy = _at(k, 6, 0)
-    og = _at(k, 27, 0)
+    # views from the slot's first entry: the rows are then at constant offsets, which the
+    # compiler knows are not negative (an offset from a run-time start costs a wrap-around fix
+    # per entry, and registers)
+    Wk = W[_at(k, 36, 0) :]
+    yk = y[_at(k, 6, 0) :]
+    lk = lens[_at(k, 6, 0) :]
+    Gk = G[_at(k, 27, 0) :]
     for i in range(6):
         for j in range(3):
-            W[ow + (6 * i + j) * _BLOCK] = V[i, j]
-            G[og + (9 + 3 * i + j) * _BLOCK] = RA[i, j]
-        lens[oy + i * _BLOCK] = length[i]
-    y[oy] = nvec[0]
-    y[oy + _BLOCK] = nvec[1]
-    y[oy + 2 * _BLOCK] = nvec[2]
-    y[oy + 3 * _BLOCK] = 0.0
-    y[oy + 4 * _BLOCK] = 0.0
-    y[oy + 5 * _BLOCK] = 0.0
+            Wk[(6 * i + j) * _BLOCK] = V[i, j]
+            Gk[(9 + 3 * i + j) * _BLOCK] = RA[i, j]
+        lk[i * _BLOCK] = length[i]
+    yk[0] = nvec[0]
+    yk[_BLOCK] = nvec[1]
+    yk[2 * _BLOCK] = nvec[2]
+    yk[3 * _BLOCK] = 0.0
+    yk[4 * _BLOCK] = 0.0
+    yk[5 * _BLOCK] = 0.0
     if ncase > 0:
         for q in range(3):
             for c in range(3):
-                G[og + (3 * q + c) * _BLOCK] = Rm[q, c]
+                Gk[(3 * q + c) * _BLOCK] = Rm[q, c]
 
 
 @_leaf
