@@ -964,6 +964,12 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, lanes, cache):
     # those below min(best, cutoff): a pair's distance less its reach is at least its bound, so
     # the extra ones change neither the least distance nor the groups of bodies looked at)
     L = _LANES
+    # the loading rod's segment (:func:`_body_segment` of body 12): P and Q - P
+    u0 = sl * nvec[0]
+    u1 = sl * nvec[1]
+    u2 = sl * nvec[2]
+    lrod_p = (P[_Q0] - u0, P[_Q1] - u1, P[_Q2] - u2)
+    lrod_u = (u0, u1, u2)
     ng = 0
     for g in range(21):
         j = _GROUP_J[g]
@@ -976,21 +982,23 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, lanes, cache):
             continue
         i = _GROUP_I[g]
         # the leg's hull B_i -> B_i + max(1, c / l_i) V_i holds both its bodies (the barrel passes
-        # A_i only at a leg shorter than the barrel, never at a feasible pose)
-        hi = max(1.0, c / length[i])
+        # A_i only at a leg shorter than the barrel, never at a feasible pose); the pair's lane
+        # through a view from it (rows at constant offsets: no wrap-around fix per entry)
+        col = lanes[ng:]
+        hi = c / length[i] if length[i] < c else 1.0  # (max(1, c / l_i), the division only where needed)
         for q in range(3):
-            lanes[q * L + ng] = b[i, q]
-            lanes[(3 + q) * L + ng] = hi * V[i, q]
+            col[q * L] = b[i, q]
+            col[(3 + q) * L] = hi * V[i, q]
         if j < 6:
-            hj = max(1.0, c / length[j])
+            hj = c / length[j] if length[j] < c else 1.0
             for q in range(3):
-                lanes[(6 + q) * L + ng] = b[j, q]
-                lanes[(9 + q) * L + ng] = hj * V[j, q]
+                col[(6 + q) * L] = b[j, q]
+                col[(9 + q) * L] = hj * V[j, q]
         else:
-            _body_segment(P, b, V, length, nvec, 12, s2)
-            for q in range(6):
-                lanes[(6 + q) * L + ng] = s2[q]
-        lanes[14 * L + ng] = g
+            for q in range(3):
+                col[(6 + q) * L] = lrod_p[q]
+                col[(9 + q) * L] = lrod_u[q]
+        col[14 * L] = g
         ng += 1
     # whole vectors only (the compiler's loop takes 4 lanes at a time and leaves the rest to
     # scalar code): copies of the first pair, not looked at
