@@ -27,19 +27,25 @@ def figure_boundary(maps: Sequence[Mapping[str, Any]], labels: Sequence[str]):
     One polar panel per design (r = psi in deg, angle = phi).
     """
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     n = len(maps)
     fig, axes = plt.subplots(1, n, subplot_kw={"projection": "polar"}, figsize=(5.0 * n, 5.0), squeeze=False)
     for ax, m, label, colour in zip(axes[0], maps, labels, COLOURS, strict=False):
         th = np.deg2rad(m["phi_deg"])
-        ax.plot(th, m["boundary_deg"], "--", color=colour, lw=1.5, label="reachable boundary $\\psi_b(\\phi)$")
+        ax.plot(th, m["boundary_deg"], "--", color=colour, lw=1.5)
         ax.fill_between(th, 0, m["boundary_deg"], color=colour, alpha=0.08)
-        ax.plot(th, np.full_like(th, m['wsi_deg']), "-", color=colour, lw=2.0, label=f"regular cap, WSI = {m['wsi_deg']:.2f}°")
+        ax.plot(th, np.full_like(th, m['wsi_deg']), "-", color=colour, lw=2.0)
         ax.set_rmax(max(float(np.nanmax(m["boundary_deg"])) * 1.08, 1.0))
         ax.set_title(f"{label}\nWSI {m['wsi_deg']:.2f}°, GSI {m['gsi_kn_per_um']:.4g} kN/µm, GLI {m['gli']:.4g}", fontsize=10)
         ax.set_xlabel("azimuth $\\phi$ (polar angle $\\psi$ as radius, deg)", fontsize=8)
-        ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.22), fontsize=8, frameon=False)
-    fig.tight_layout()
+    # one legend for all panels, below them (the line styles; each panel's title gives its WSI)
+    handles = [
+        Line2D([], [], color="0.35", ls="--", lw=1.5, label="reachable boundary $\\psi_b(\\phi)$"),
+        Line2D([], [], color="0.35", ls="-", lw=2.0, label="regular cap $\\psi \\leq$ WSI"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0.0, 0.09, 1.0, 1.0))
     return fig
 
 
