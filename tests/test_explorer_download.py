@@ -130,6 +130,23 @@ def _show(page, genes: dict[str, str], phi: str, psi: str) -> str:
     return design
 
 
+def test_the_download_button_is_in_sight_above_the_views(page):
+    """The button sits above the views it exports, in the first screen of a 1500 x 1000 window
+    (not at the end of the sidebar)."""
+    page, watch, shots, _ = page
+    box = page.evaluate("""() => {
+        const r = e => document.querySelector(e).getBoundingClientRect();
+        const b = r('#hx-download-button'), m = r('#hx-mechanism'), s = r('.hx-main');
+        return {top: b.top + window.scrollY, bottom: b.bottom + window.scrollY, mech: m.top + window.scrollY,
+                left: b.left, main_left: s.left, height: window.innerHeight};
+    }""")
+    assert box["bottom"] <= box["height"]
+    assert box["top"] < box["mech"]
+    assert box["left"] >= box["main_left"]  # in the page's main column, beside the sidebar
+    page.screenshot(path=str(shots / "download_button.png"))
+    assert watch.errors == [] and watch.external == []
+
+
 def test_the_download_is_the_gltf_of_the_design_and_pose_shown(page, tmp_path):
     from hexaload.export import cad_parts, rig_pose
     from hexaload.model import Design

@@ -9,7 +9,8 @@ colliding pairs, each leg's push/pull force with gravity), the boundary profile 
 cap and the pose, the mechanism at the pose (:mod:`hexaload.explorer.mechanism_view`: the
 bodies as capsules of their diameters, coloured by force, colliding ones magenta), and with a
 run folder its front (click a point to load the design). A bad field shows a message in the
-page (``#hx-message``) and keeps the last good view. The button ``#hx-download-button`` sends
+page (``#hx-message``) and keeps the last good view. The button ``#hx-download-button`` (above
+the two views) sends
 the glTF (``.glb``) of the fields' design and rig at the pose shown
 (:mod:`hexaload.explorer.download`); what it sent, or why not, shows in ``#hx-download-message``.
 
@@ -77,10 +78,11 @@ details.hx-physical > summary { cursor: pointer; font-size: 14px; font-weight: 6
 .hx-physical .hx-sub { font-size: 12px; color:#5b6473; margin: 6px 0 2px 0; }
 .hx-pose p { margin: 3px 0; }
 .hx-colliding { color:#8a1c6e; }
-.hx-export { margin: 6px 0 0 0; }
+.hx-export { margin: 2px 0 8px 0; }
+.hx-export-row { display:flex; gap: 10px; align-items: center; flex-wrap: wrap; }
 .hx-export button { font: inherit; padding: 5px 12px; border:1px solid #3d5a80; border-radius: 6px; background:#3d5a80; color:#fff; cursor:pointer; }
 .hx-export button:hover { background:#2c4463; }
-.hx-export .hx-sub { font-size: 12px; color:#5b6473; margin: 4px 0; }
+.hx-export .hx-sub { font-size: 12px; color:#5b6473; }
 .hx-download-note { font-size: 12px; color:#1d5a2e; margin: 6px 0; overflow-wrap:anywhere; }
 """
 
@@ -286,16 +288,18 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
         html.H2("Rig"), *rig_rows,
         physical,
         html.H2("Pose and rating"), *pose_rows,
-        html.H2("Export"),
+    ], className="hx-side")
+    # the export sits above the views it exports (in the sidebar's end it was out of sight)
+    export = html.Div([
         html.Div([
-            html.Div("The rig of these fields at the pose (φ, ψ) shown, as binary glTF: named parts "
-                     "(platform, leg1/barrel, …), mm, base frame.", className="hx-sub"),
             html.Button("Download glTF (.glb)", id="hx-download-button", n_clicks=0, type="button",
                         title="the design, rig and pose of the fields (hexaload export --format gltf)"),
-            dcc.Download(id="hx-download"),
-            html.Div(id="hx-download-message", role="status"),
-        ], className="hx-export"),
-    ], className="hx-side")
+            html.Span("the rig of these fields at the pose (φ, ψ) shown: named parts (platform, leg1/barrel, …), "
+                      "mm, base frame", className="hx-sub"),
+        ], className="hx-export-row"),
+        dcc.Download(id="hx-download"),
+        html.Div(id="hx-download-message", role="status"),
+    ], className="hx-export", id="hx-export")
     plots = [dcc.Graph(id="hx-boundary", figure=_styled(first.boundary_figure), style={"height": "470px"}, config={"displaylogo": False}),
              dcc.Graph(id="hx-mechanism", figure=_styled(first.mechanism_figure), style={"height": "560px"}, config={"displaylogo": False})]
     front_block = []
@@ -307,6 +311,7 @@ def build_app(run_dir: str | Path | None = None, *, rig: Rig | None = None, desi
     main = html.Div([
         html.Div(id="hx-message", role="alert"),
         html.Div(_indices_children(html, first), id="hx-indices"),
+        export,
         html.Div(plots, className="hx-plots"),
         *front_block,
     ], className="hx-main")
