@@ -1675,6 +1675,12 @@ def _leg_extremes(a, g_lo, g_hi, push, pull):
 
 
 @_inline
+def _widened(lo, hi, x):
+    """``(min(lo, x), max(hi, x))``."""
+    return min(lo, x), max(hi, x)
+
+
+@_inline
 def _case_rows(y2b, u, ncase):
     """The six rows of load case ``u`` in a block's view of ``y2`` (case 0's when ``u`` is not
     below ``ncase``)."""
@@ -1831,21 +1837,11 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
                     o = i * B + kk
                     lo = y2b[o]
                     hi = lo
-                    x = c1[o]
-                    lo = min(lo, x)
-                    hi = max(hi, x)
-                    x = c2[o]
-                    lo = min(lo, x)
-                    hi = max(hi, x)
-                    x = c3[o]
-                    lo = min(lo, x)
-                    hi = max(hi, x)
-                    x = c4[o]
-                    lo = min(lo, x)
-                    hi = max(hi, x)
-                    x = c5[o]
-                    lo = min(lo, x)
-                    hi = max(hi, x)
+                    lo, hi = _widened(lo, hi, c1[o])
+                    lo, hi = _widened(lo, hi, c2[o])
+                    lo, hi = _widened(lo, hi, c3[o])
+                    lo, hi = _widened(lo, hi, c4[o])
+                    lo, hi = _widened(lo, hi, c5[o])
                     z2b[o] = lo
                     z2b[6 * B + o] = hi
         # the legs' forces F_n = W diag(|w_j|^-2) y of the unit force along n, into y
