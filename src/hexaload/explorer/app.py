@@ -9,9 +9,8 @@ colliding pairs, each leg's push/pull force with gravity), the boundary profile 
 cap and the pose, the mechanism at the pose (:mod:`hexaload.explorer.mechanism_view`: the
 bodies as capsules of their diameters, coloured by force, colliding ones magenta), and with a
 run folder its front (click a point to load the design). A bad field shows a message in the
-page (``#hx-message``) and keeps the last good view. The button ``#hx-download-button`` (above
-the two views) sends
-the glTF (``.glb``) of the fields' design and rig at the pose shown
+page (``#hx-message``) and keeps the last good view. The button ``#hx-download-button``, above
+the two views, sends the glTF (``.glb``) of the fields' design and rig at the pose shown
 (:mod:`hexaload.explorer.download`); what it sent, or why not, shows in ``#hx-download-message``.
 
 Dash serves its scripts from the installed package (``serve_locally=True``), so the page makes
