@@ -594,21 +594,15 @@ def _table_bins(P, lo, hi, nodes, values, coef):
 
 
 @_inline
-def _table_value(coef, li, lo, hi, scale):
-    """The ranking table's ``1 / sqrt(P_cr)`` (:func:`_table_bins`) of a leg of length ``li``,
-    clamped to the table's interval ``[lo, hi]`` (``scale = nbins / (hi - lo)``)."""
+def _critical_at(coef, li, lo, hi, scale):
+    """The ranking table's ``P_cr`` (:func:`_table_bins`) of a leg of length ``li``, clamped to
+    the table's interval ``[lo, hi]`` (``scale = nbins / (hi - lo)``)."""
     t = (min(max(li, lo), hi) - lo) * scale
     t = t if t > 0.0 else 0.0  # (NaN included)
     q = min(int(t), coef.size // 4 - 1)
     x = t - q
     o = 4 * q
-    return ((coef[o + 3] * x + coef[o + 2]) * x + coef[o + 1]) * x + coef[o]
-
-
-@_inline
-def _critical_at(coef, li, lo, hi, scale):
-    """The ranking table's ``P_cr`` of a leg of length ``li`` (:func:`_table_value`)."""
-    v = _table_value(coef, li, lo, hi, scale)
+    v = ((coef[o + 3] * x + coef[o + 2]) * x + coef[o + 1]) * x + coef[o]
     return 1.0 / (v * v)
 
 
@@ -865,7 +859,7 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, lanes, cache):
     of azimuth, so at most poses only the pairs near the smallest clearance are computed again.
     The triggers hold while the cutoff does not grow (the callers' cutoffs are running minima; a
     larger one looks at every pair again). ``lanes`` is scratch of :func:`_segment_distances`,
-    ``seg`` scratch (2, 7) for the two segments of a
+    ``seg`` scratch (3, 7) for the two segments of a
     pair. Reset the cache (``cache[_CACHE_VALID] = 0``) at each design.
 
     A pose step's bound is the same for the six legs, from two numbers of the whole pose: every
@@ -964,12 +958,8 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, lanes, cache):
     # those below min(best, cutoff): a pair's distance less its reach is at least its bound, so
     # the extra ones change neither the least distance nor the groups of bodies looked at)
     L = _LANES
-    # the loading rod's segment (:func:`_body_segment` of body 12): P and Q - P
-    u0 = sl * nvec[0]
-    u1 = sl * nvec[1]
-    u2 = sl * nvec[2]
-    lrod_p = (P[_Q0] - u0, P[_Q1] - u1, P[_Q2] - u2)
-    lrod_u = (u0, u1, u2)
+    lrod = seg[2]  # the loading rod's segment, once per pose
+    _body_segment(P, b, V, length, nvec, 12, lrod)
     ng = 0
     for g in range(21):
         j = _GROUP_J[g]
@@ -995,9 +985,8 @@ def _clearance(P, b, V, length, nvec, Rm, cutoff, seg, lanes, cache):
                 col[(6 + q) * L] = b[j, q]
                 col[(9 + q) * L] = hj * V[j, q]
         else:
-            for q in range(3):
-                col[(6 + q) * L] = lrod_p[q]
-                col[(9 + q) * L] = lrod_u[q]
+            for q in range(6):
+                col[(6 + q) * L] = lrod[q]
         col[14 * L] = g
         ng += 1
     # whole vectors only (the compiler's loop takes 4 lanes at a time and leaves the rest to
@@ -1200,7 +1189,7 @@ def _batch_alloc(m):
         np.empty(_BLOCK),
         np.empty(18 * mc),  # A (rows 0-8, row 3 q + c = A[q, c]) and B (rows 9-17) of the weight's
         # load cases (:func:`_batch_prepare`)
-        np.empty(6 * mc),  # scratch: each leg's 1 / P_cr by the ranking table (6 rows)
+        np.empty(6 * mc),  # scratch: each leg's P_cr by the ranking table (6 rows)
     )
 
 
@@ -1901,7 +1890,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
         return
     # The least buckling margin P_cr / fc of each matrix over its compressed legs (fc: a leg's
     # largest compression over the load cases and senses), by the ranking table, in two passes
-    # over each block's lanes: the table's 1 / P_cr of every leg (a look-up each, scalar), then
+    # over each block's lanes: the table's P_cr of every leg (a look-up each, scalar), then
     # the margins, the least and its leg (vectorised, branch-free); the first leg of the least
     # is kept, as leg by leg.
     tab = work[24]
@@ -1912,8 +1901,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
         n = min(B, nb - blk * B)
         for i in range(6):
             for kk in range(n):
-                v = _table_value(coef, lb[i * B + kk], tab_lo, tab_hi, scale)
-                tb[i * B + kk] = v * v
+                tb[i * B + kk] = _critical_at(coef, lb[i * B + kk], tab_lo, tab_hi, scale)
     for blk in range(nblk):
         yb = y[blk * 6 * B : (blk + 1) * 6 * B]
         z2b = z2[blk * 12 * B : (blk + 1) * 12 * B]
@@ -1932,7 +1920,7 @@ def _batch_svd(work, nb, spare, f, sense, P, tab_lo, tab_hi, coef):
                 hi, lo = _leg_extremes(f * yb[i * B + kk], z2b[i * B + kk], z2b[(6 + i) * B + kk], push, pull)
                 fc = max(hi, 0.0)
                 li = lb[i * B + kk]
-                m_ = (1.0 / tb[i * B + kk]) / fc  # (the operations of _critical_at(...) / fc)
+                m_ = tb[i * B + kk] / fc
                 better = (fc > 0.0) & (m_ < mg)
                 mg = m_ if better else mg
                 mg_l = li if better else mg_l
